@@ -1,0 +1,117 @@
+"""The artificial potential field toward a virtual target (paper section 3.2, eqs. 9-19).
+
+The functions take rows of robots at once (NumPy arrays of shape ``(n, 2)``) and are
+written so that each row's result depends only on that row: element-wise operations, and
+sums accumulated in a fixed order (obstacle 0, 1, ...; robot 0, 1, ...), never NumPy
+reductions whose rounding can change with the array's shape. A hunter process computing
+its own row therefore gets, bit for bit, the value the headless simulator computes for all
+robots together.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .config import ApfParams
+
+Array = NDArray[np.float64]
+
+
+def attractive_force(positions: Array, virtual_targets: Array, attraction: float) -> Array:
+    """Eqs. 9-11: ``F_att = -∇(½ ξ ‖q - q_vt‖²) = -ξ (q - q_vt)``.
+
+    ``q_vt`` is the robot's virtual target (eq. 17.a-c replaces the target with it).
+    """
+    result: Array = -attraction * (positions - virtual_targets)
+    return result
+
+
+def repulsion_magnitude(distance: Array, influence: float, gain: float) -> Array:
+    """Magnitude of eqs. 15-16/19: ``K_rep (1/d - 1/ρ) / d²`` for ``d < ρ``, else 0.
+
+    It is the gradient norm of eqs. 13-14, ``U_rep = ½ K_rep (1/d - 1/ρ)²`` (the comma
+    printed in the paper is a minus, the square was lost). ``d`` is clamped to a tiny
+    positive value so that contact gives a huge but finite push.
+    """
+    d = np.maximum(distance, 1e-9)
+    magnitude: Array = np.where(distance < influence,
+                                gain * (1.0 / d - 1.0 / influence) / (d * d), 0.0)
+    return magnitude
+
+
+def _accumulate_repulsion(
+    force: Array, positions: Array, centres: Array, surface_offset: Array,
+    influence: float, gain: float, skip: NDArray[np.int64] | None,
+) -> None:
+    """Add each source's repulsion, in source order, to ``force`` (in place)."""
+    for j in range(centres.shape[0]):
+        dx = positions[:, 0] - centres[j, 0]
+        dy = positions[:, 1] - centres[j, 1]
+        centre_distance = np.sqrt(dx * dx + dy * dy)
+        magnitude = repulsion_magnitude(centre_distance - surface_offset[j], influence, gain)
+        if skip is not None:
+            magnitude = np.where(skip == j, 0.0, magnitude)
+        # Direction (q - o)/‖q - o‖. A robot exactly on an obstacle's centre is pushed
+        # along +x; two coincident robots apart along ±x, by their index order.
+        fallback = 1.0 if skip is None else np.where(skip > j, 1.0, -1.0)
+        safe = np.where(centre_distance > 0.0, centre_distance, 1.0)
+        ux = np.where(centre_distance > 0.0, dx / safe, fallback)
+        uy = np.where(centre_distance > 0.0, dy / safe, 0.0)
+        force[:, 0] += magnitude * ux
+        force[:, 1] += magnitude * uy
+
+
+def repulsive_force(
+    positions: Array,
+    self_indices: NDArray[np.int64],
+    robot_positions: Array,
+    obstacles: Array,
+    params: ApfParams,
+    robot_radius: float,
+) -> Array:
+    """Eqs. 12-16, 18-19: repulsion from every obstacle and every other robot.
+
+    ``F_rep = Σ_j K_rep (1/d_j - 1/ρo)(1/d_j²) u_j + Σ_k K_rep (1/d_k - 1/ρr)(1/d_k²) u_k``
+    with ``u`` the unit vector from the source to the robot. ``d`` is the clearance
+    between bodies: to an obstacle (centre, radius) ``‖q - c‖ - radius - robot_radius``
+    (a choice: the field grows without bound at contact), to another robot
+    ``‖q - q_k‖ - 2·robot_radius``. ``obstacles`` has rows ``(x, y, radius)``; the row of
+    ``robot_positions`` at ``self_indices[i]`` is robot ``i`` itself and is skipped.
+    """
+    force = np.zeros_like(positions)
+    _accumulate_repulsion(force, positions, obstacles[:, :2], obstacles[:, 2] + robot_radius,
+                          params.obstacle_influence, params.repulsion, None)
+    robot_offset = np.full(robot_positions.shape[0], 2.0 * robot_radius)
+    _accumulate_repulsion(force, positions, robot_positions, robot_offset,
+                          params.robot_influence, params.repulsion, self_indices)
+    return force
+
+
+def saturate(velocity: Array, max_speed: float) -> Array:
+    """Velocity saturation: scale each row down to ``max_speed`` when faster."""
+    speed = np.sqrt(velocity[:, 0] * velocity[:, 0] + velocity[:, 1] * velocity[:, 1])
+    scale = np.where(speed > max_speed, max_speed / np.where(speed > 0.0, speed, 1.0), 1.0)
+    result: Array = velocity * scale[:, None]
+    return result
+
+
+def apf_velocity(
+    positions: Array,
+    virtual_targets: Array,
+    self_indices: NDArray[np.int64],
+    robot_positions: Array,
+    obstacles: Array,
+    params: ApfParams,
+    robot_radius: float,
+    max_speed: float,
+) -> Array:
+    """The commanded velocity: total force ``F = F_att + F_rep`` saturated at ``v_max``.
+
+    A holonomic robot follows the force as a velocity (the paper's method is
+    "independent of dynamic constraints of the robot model").
+    """
+    force = attractive_force(positions, virtual_targets, params.attraction)
+    force += repulsive_force(positions, self_indices, robot_positions, obstacles, params,
+                             robot_radius)
+    return saturate(force, max_speed)

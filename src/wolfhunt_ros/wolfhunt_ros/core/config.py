@@ -1,0 +1,563 @@
+"""Scenario and parameter configuration, validated on load.
+
+A scenario file is YAML. Five keys are fixed so that scenario files written elsewhere work
+(``workspace``, ``target``, ``robots``, ``obstacles``, ``seed``); the algorithm's parameters
+live in the sections ``wsa``, ``apf``, ``robot``, ``timing`` and ``capture``, plus the
+top-level ``max_iterations``. Every parameter is described once, in the ``metadata`` of its
+dataclass field (paper symbol, unit, range, meaning, why the default): the validator, the
+README's parameter table and the ROS parameter descriptors are all derived from it.
+
+Every bad value raises :class:`ConfigError`, which names the field, what was wrong and what
+is allowed.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+
+class ConfigError(ValueError):
+    """A configuration value is missing, malformed or out of range."""
+
+    def __init__(self, field_path: str, problem: str, allowed: str) -> None:
+        self.field_path = field_path
+        self.problem = problem
+        self.allowed = allowed
+        super().__init__(f"{field_path}: {problem}; allowed: {allowed}")
+
+
+@dataclass(frozen=True)
+class Bound:
+    """A numeric range; ``None`` on a side means unbounded."""
+
+    low: float | None = None
+    high: float | None = None
+    low_open: bool = False
+    high_open: bool = False
+
+    def contains(self, value: float) -> bool:
+        """Tell whether ``value`` lies in the range."""
+        if self.low is not None and (value <= self.low if self.low_open else value < self.low):
+            return False
+        if self.high is not None and (
+            value >= self.high if self.high_open else value > self.high
+        ):
+            return False
+        return True
+
+    def describe(self) -> str:
+        """Write the range in interval notation, e.g. ``(0, 1]``."""
+        low = "-inf" if self.low is None else f"{self.low:g}"
+        high = "inf" if self.high is None else f"{self.high:g}"
+        left = "(" if self.low_open or self.low is None else "["
+        right = ")" if self.high_open or self.high is None else "]"
+        return f"{left}{low}, {high}{right}"
+
+
+def param(
+    default: Any,
+    *,
+    description: str,
+    bound: Bound | None = None,
+    choices: tuple[str, ...] | None = None,
+    symbol: str = "",
+    unit: str = "",
+    why: str = "",
+) -> Any:
+    """Declare a parameter field with its documentation and validation."""
+    return field(
+        default=default,
+        metadata={
+            "description": description,
+            "bound": bound,
+            "choices": choices,
+            "symbol": symbol,
+            "unit": unit,
+            "why": why,
+        },
+    )
+
+
+POSITIVE = Bound(0.0, None, low_open=True)
+
+
+@dataclass(frozen=True)
+class WsaParams:
+    """Wolf swarm algorithm parameters (paper section 3.1)."""
+
+    antagonism: float = param(
+        2.0,
+        symbol="λ",
+        unit="-",
+        bound=Bound(1.0, None),
+        description="antagonism proportion factor; antagonist count A in "
+        "[(N-1)/(λ+1), (N-1)/λ]; must also be at most N/2",
+        why="gives A = 1 with N = 4, the paper's experiment (one antagonist)",
+    )
+    convergence: float = param(
+        0.3,
+        symbol="σ",
+        unit="-",
+        bound=Bound(0.0, 1.0),
+        description="convergence factor of D_conv (eq. 5): a follower farther than "
+        "D_conv from the leader summons, nearer it preys",
+        why="D_conv = 3 on the 20 x 20 workspace: followers prey once within a few "
+        "robot lengths of the leader",
+    )
+    step_factor: float = param(
+        0.05,
+        symbol="S",
+        unit="-",
+        bound=Bound(0.0, 1.0, low_open=True, high_open=True),
+        description="step factor of eq. 8: β = range·S, γ = 0.75·range·S, α = 2·range·S",
+        why="β = 1, γ = 0.75, α = 2 units per iteration on the 20 x 20 workspace, "
+        "comparable to the prey's step of at most 1 unit per axis",
+    )
+    directions: int = param(
+        12,
+        symbol="ψ",
+        unit="-",
+        bound=Bound(1.0, None),
+        description="number of global search directions of the antagonist (eqs. 3-4)",
+        why="30 degree resolution",
+    )
+    sector_low: int = param(
+        2,
+        symbol="l1",
+        unit="-",
+        bound=Bound(1.0, None),
+        description="directions searched clockwise of the leader bearing (eq. 4); in [1, ψ]",
+        why="with l2 a ±60 degree sector around the bearing to the leader",
+    )
+    sector_high: int = param(
+        2,
+        symbol="l2",
+        unit="-",
+        bound=Bound(1.0, None),
+        description="directions searched counter-clockwise of the leader bearing (eq. 4); "
+        "in [1, ψ]",
+        why="see l1",
+    )
+
+
+@dataclass(frozen=True)
+class ApfParams:
+    """Artificial potential field parameters (paper section 3.2)."""
+
+    attraction: float = param(
+        1.5,
+        symbol="ξ",
+        unit="1/s",
+        bound=POSITIVE,
+        description="attracting factor: velocity demand per unit of distance to the "
+        "virtual target (eq. 11)",
+        why="closes 1 - e^-1.5 = 78% of the gap to the virtual target in one iteration "
+        "when not saturated",
+    )
+    repulsion: float = param(
+        0.5,
+        symbol="K_rep",
+        unit="units^3/s",
+        bound=POSITIVE,
+        description="repulsion gain for obstacles and other robots (eqs. 13-16, 19)",
+        why="repulsion exceeds the largest attraction (ξ times the workspace diagonal) "
+        "at about 0.1 unit of clearance, more than one control step at top speed",
+    )
+    obstacle_influence: float = param(
+        1.0,
+        symbol="ρo",
+        unit="units",
+        bound=POSITIVE,
+        description="influence distance of an obstacle's repulsion, measured from the "
+        "robot's body to the obstacle's surface",
+        why="larger than the narrowest gap between the paper's obstacles (0.6)",
+    )
+    robot_influence: float = param(
+        0.8,
+        symbol="ρr",
+        unit="units",
+        bound=POSITIVE,
+        description="influence distance of another robot's repulsion, body to body",
+        why="keeps hunters a body length apart without preventing a ring of radius "
+        "below the capture radius",
+    )
+
+
+@dataclass(frozen=True)
+class RobotParams:
+    """Robot body and motion model."""
+
+    radius: float = param(
+        0.2,
+        unit="units",
+        bound=Bound(0.0, None),
+        description="body radius, for contacts, clearance and the repulsion distances",
+        why="a small robot: 1% of the workspace width",
+    )
+    max_speed: float = param(
+        2.0,
+        symbol="v_max",
+        unit="units/s",
+        bound=POSITIVE,
+        description="velocity saturation of the APF command",
+        why="faster than the prey's mean random-walk speed (about 0.77 units/s)",
+    )
+
+
+@dataclass(frozen=True)
+class TimingParams:
+    """The time scale: one paper iteration is one decision period."""
+
+    decision_period: float = param(
+        1.0,
+        unit="s",
+        bound=POSITIVE,
+        description="duration of one paper iteration (roles, virtual targets, one prey step)",
+        why="makes the paper's per-iteration steps read as speeds in units/s",
+    )
+    control_rate: float = param(
+        10.0,
+        unit="Hz",
+        bound=POSITIVE,
+        description="rate at which the APF drives the robots between decisions; "
+        "decision_period x control_rate must be a whole number of control steps",
+        why="a step at top speed (0.2 units) stays below the APF's safe clearance",
+    )
+
+
+@dataclass(frozen=True)
+class CaptureParams:
+    """When the hunt ends."""
+
+    min_hunters: int = param(
+        3,
+        unit="robots",
+        bound=Bound(3.0, None),
+        description="robots that must encircle the prey (within the radius, prey inside "
+        "their convex hull)",
+        why="the paper: 'at least three robots encircle the prey'",
+    )
+    radius: float = param(
+        2.0,
+        unit="units",
+        bound=POSITIVE,
+        description="capture radius around the prey, centre to centre",
+        why="10% of the workspace width; the paper gives no value",
+    )
+
+
+@dataclass(frozen=True)
+class Workspace:
+    """The rectangular workspace."""
+
+    x_min: float
+    x_max: float
+    y_min: float
+    y_max: float
+
+    @property
+    def width(self) -> float:
+        """Extent along x, ``max(xs) - min(xs)``."""
+        return self.x_max - self.x_min
+
+    @property
+    def height(self) -> float:
+        """Extent along y, ``max(ys) - min(ys)``."""
+        return self.y_max - self.y_min
+
+    def contains(self, point: Sequence[float]) -> bool:
+        """Tell whether ``point`` lies in the workspace (boundary included)."""
+        return self.x_min <= point[0] <= self.x_max and self.y_min <= point[1] <= self.y_max
+
+
+@dataclass(frozen=True)
+class Obstacle:
+    """A static circular obstacle."""
+
+    center: tuple[float, float]
+    radius: float
+
+
+@dataclass(frozen=True)
+class RobotSpec:
+    """A hunter robot's name and start position."""
+
+    name: str
+    start: tuple[float, float]
+
+
+@dataclass(frozen=True)
+class TargetSpec:
+    """The prey's start and random-walk amplitude."""
+
+    start: tuple[float, float]
+    max_step: float = 1.0
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A complete, validated hunt: the scene and every parameter."""
+
+    workspace: Workspace
+    target: TargetSpec
+    robots: tuple[RobotSpec, ...]
+    obstacles: tuple[Obstacle, ...]
+    seed: int = 0
+    max_iterations: int = 200
+    wsa: WsaParams = field(default_factory=WsaParams)
+    apf: ApfParams = field(default_factory=ApfParams)
+    robot: RobotParams = field(default_factory=RobotParams)
+    timing: TimingParams = field(default_factory=TimingParams)
+    capture: CaptureParams = field(default_factory=CaptureParams)
+
+    @property
+    def robot_names(self) -> tuple[str, ...]:
+        """The robots' names in configuration order (their index everywhere)."""
+        return tuple(robot.name for robot in self.robots)
+
+    @property
+    def steps_per_iteration(self) -> int:
+        """Control steps in one decision period."""
+        return round(self.timing.decision_period * self.timing.control_rate)
+
+    @property
+    def control_period(self) -> float:
+        """Seconds per control step."""
+        return 1.0 / self.timing.control_rate
+
+
+PARAM_SECTIONS: dict[str, type] = {
+    "wsa": WsaParams,
+    "apf": ApfParams,
+    "robot": RobotParams,
+    "timing": TimingParams,
+    "capture": CaptureParams,
+}
+TOP_LEVEL_KEYS = ("workspace", "target", "robots", "obstacles", "seed", "max_iterations")
+MAX_ITERATIONS_BOUND = Bound(1.0, 1_000_000.0)
+NAME_ALLOWED = "a non-empty ROS name: a letter, then letters, digits or '_'"
+
+
+def _number(value: Any, path: str, bound: Bound | None = None, integer: bool = False) -> Any:
+    kind = "an integer" if integer else "a number"
+    allowed = f"{kind} in {bound.describe()}" if bound else f"a finite {kind[3:]}"
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ConfigError(path, f"expected {kind}, got {value!r}", allowed)
+    if integer and not (isinstance(value, int) or float(value).is_integer()):
+        raise ConfigError(path, f"expected {kind}, got {value!r}", allowed)
+    if not math.isfinite(value):
+        raise ConfigError(path, f"{value!r} is not finite", allowed)
+    if bound is not None and not bound.contains(float(value)):
+        raise ConfigError(path, f"{value!r} is out of range", allowed)
+    return int(value) if integer else float(value)
+
+
+def _mapping(value: Any, path: str, allowed_keys: Sequence[str]) -> Mapping[str, Any]:
+    if not isinstance(value, Mapping):
+        raise ConfigError(path or "<file>", f"expected a mapping, got {value!r}",
+                          f"a mapping with keys {', '.join(allowed_keys)}")
+    for key in value:
+        if key not in allowed_keys:
+            where = f"{path}.{key}" if path else str(key)
+            raise ConfigError(where, "unknown key", ", ".join(allowed_keys))
+    return value
+
+
+def _required(data: Mapping[str, Any], key: str, path: str) -> Any:
+    if key not in data:
+        where = f"{path}.{key}" if path else key
+        raise ConfigError(where, "missing", "a value must be given")
+    return data[key]
+
+
+def _point(value: Any, path: str) -> tuple[float, float]:
+    if not isinstance(value, Sequence) or isinstance(value, str) or len(value) != 2:
+        raise ConfigError(path, f"expected a point [x, y], got {value!r}",
+                          "a list of two finite numbers")
+    return (_number(value[0], f"{path}[0]"), _number(value[1], f"{path}[1]"))
+
+
+def _section(cls: type, value: Any, path: str) -> Any:
+    fields = dataclasses.fields(cls)
+    data = _mapping(value, path, [f.name for f in fields])
+    kwargs: dict[str, Any] = {}
+    for spec in fields:
+        if spec.name not in data:
+            continue
+        where = f"{path}.{spec.name}"
+        raw = data[spec.name]
+        choices = spec.metadata.get("choices")
+        if choices is not None:
+            if raw not in choices:
+                raise ConfigError(where, f"{raw!r} is not a known choice", ", ".join(choices))
+            kwargs[spec.name] = raw
+        else:
+            kwargs[spec.name] = _number(raw, where, spec.metadata.get("bound"),
+                                        integer=spec.type in ("int", int))
+    return cls(**kwargs)
+
+
+def _check_name(name: Any, path: str) -> str:
+    if not isinstance(name, str) or not name or not name[0].isalpha() or not all(
+        ch.isalnum() or ch == "_" for ch in name
+    ) or not name.isascii():
+        raise ConfigError(path, f"{name!r} is not a valid robot name", NAME_ALLOWED)
+    return name
+
+
+def scenario_from_dict(data: Any) -> Scenario:
+    """Build a :class:`Scenario` from parsed YAML, validating every field."""
+    data = _mapping(data, "", [*TOP_LEVEL_KEYS, *PARAM_SECTIONS])
+
+    ws_raw = _mapping(_required(data, "workspace", ""), "workspace",
+                      ["x_min", "x_max", "y_min", "y_max"])
+    workspace = Workspace(*(_number(_required(ws_raw, k, "workspace"), f"workspace.{k}")
+                            for k in ("x_min", "x_max", "y_min", "y_max")))
+    if workspace.x_max <= workspace.x_min:
+        raise ConfigError("workspace.x_max", f"{workspace.x_max!r} is not above x_min "
+                          f"{workspace.x_min!r}: the workspace has no area",
+                          "x_max > x_min")
+    if workspace.y_max <= workspace.y_min:
+        raise ConfigError("workspace.y_max", f"{workspace.y_max!r} is not above y_min "
+                          f"{workspace.y_min!r}: the workspace has no area",
+                          "y_max > y_min")
+
+    obstacles_raw = _required(data, "obstacles", "")
+    if not isinstance(obstacles_raw, list):
+        raise ConfigError("obstacles", f"expected a list, got {obstacles_raw!r}",
+                          "a list (possibly empty) of {center: [x, y], radius: r}")
+    obstacles = []
+    for i, raw in enumerate(obstacles_raw):
+        path = f"obstacles[{i}]"
+        ob = _mapping(raw, path, ["center", "radius"])
+        obstacles.append(Obstacle(_point(_required(ob, "center", path), f"{path}.center"),
+                                  _number(_required(ob, "radius", path), f"{path}.radius",
+                                          POSITIVE)))
+
+    robot_params = _section(RobotParams, data.get("robot", {}), "robot")
+
+    def check_free(point: tuple[float, float], path: str, clearance: float) -> None:
+        if not workspace.contains(point):
+            raise ConfigError(path, f"{list(point)} is outside the workspace",
+                              f"x in [{workspace.x_min:g}, {workspace.x_max:g}], "
+                              f"y in [{workspace.y_min:g}, {workspace.y_max:g}]")
+        for j, ob in enumerate(obstacles):
+            if math.dist(point, ob.center) <= ob.radius + clearance:
+                raise ConfigError(path, f"{list(point)} is inside obstacles[{j}]",
+                                  "a point farther than radius (+ robot radius) "
+                                  "from every obstacle centre")
+
+    target_raw = _mapping(_required(data, "target", ""), "target", ["start", "max_step"])
+    target = TargetSpec(
+        _point(_required(target_raw, "start", "target"), "target.start"),
+        _number(target_raw.get("max_step", 1.0), "target.max_step", Bound(0.0, None)),
+    )
+    check_free(target.start, "target.start", 0.0)
+
+    robots_raw = _required(data, "robots", "")
+    if not isinstance(robots_raw, list) or not robots_raw:
+        raise ConfigError("robots", f"expected a non-empty list, got {robots_raw!r}",
+                          "a list of {name: robot_1, start: [x, y]}")
+    robots: list[RobotSpec] = []
+    for i, raw in enumerate(robots_raw):
+        path = f"robots[{i}]"
+        rb = _mapping(raw, path, ["name", "start"])
+        name = _check_name(_required(rb, "name", path), f"{path}.name")
+        if name in (r.name for r in robots):
+            raise ConfigError(f"{path}.name", f"duplicate robot name {name!r}",
+                              "a name used by no other robot")
+        if name == "target":
+            raise ConfigError(f"{path}.name", "'target' is the prey's namespace",
+                              "any other name")
+        start = _point(_required(rb, "start", path), f"{path}.start")
+        check_free(start, f"{path}.start", robot_params.radius)
+        for j, other in enumerate(robots):
+            if math.dist(start, other.start) < 2.0 * robot_params.radius:
+                raise ConfigError(f"{path}.start", f"{list(start)} overlaps robots[{j}] "
+                                  f"({other.name}) at {list(other.start)}",
+                                  "robots at least 2 x robot.radius apart")
+        robots.append(RobotSpec(name, start))
+
+    seed = _number(data.get("seed", 0), "seed", Bound(0.0, 2.0**63 - 1), integer=True)
+    max_iterations = _number(data.get("max_iterations", 200), "max_iterations",
+                             MAX_ITERATIONS_BOUND, integer=True)
+    sections = {name: _section(cls, data.get(name, {}), name)
+                for name, cls in PARAM_SECTIONS.items() if name != "robot"}
+    scenario = Scenario(workspace=workspace, target=target, robots=tuple(robots),
+                        obstacles=tuple(obstacles), seed=seed, max_iterations=max_iterations,
+                        robot=robot_params, **sections)
+    _check_cross_fields(scenario)
+    return scenario
+
+
+def _check_cross_fields(scenario: Scenario) -> None:
+    n = len(scenario.robots)
+    wsa = scenario.wsa
+    if n < scenario.capture.min_hunters:
+        raise ConfigError("robots", f"{n} robots cannot make a capture that needs "
+                          f"capture.min_hunters = {scenario.capture.min_hunters}",
+                          f"at least {scenario.capture.min_hunters} robots")
+    if wsa.antagonism > n / 2:
+        raise ConfigError("wsa.antagonism", f"{wsa.antagonism!r} is out of range for "
+                          f"N = {n} robots", f"a number in [1, N/2] = [1, {n / 2:g}]")
+    for key in ("sector_low", "sector_high"):
+        value = getattr(wsa, key)
+        if value > wsa.directions:
+            raise ConfigError(f"wsa.{key}", f"{value!r} exceeds wsa.directions "
+                              f"(ψ = {wsa.directions})",
+                              f"an integer in [1, ψ] = [1, {wsa.directions}]")
+    steps = scenario.timing.decision_period * scenario.timing.control_rate
+    if steps < 1 or abs(steps - round(steps)) > 1e-9:
+        raise ConfigError("timing.control_rate",
+                          f"decision_period x control_rate = {steps:g} is not a whole "
+                          "number of control steps",
+                          "values whose product is a positive integer")
+
+
+def load_scenario(path: str | Path) -> Scenario:
+    """Read and validate a scenario file."""
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise ConfigError(str(path), f"cannot be read ({exc.strerror})",
+                          "a readable YAML file") from None
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
+        raise ConfigError(str(path), f"is not valid YAML{where}",
+                          "a YAML mapping") from None
+    return scenario_from_dict(data)
+
+
+def default_scenario_path() -> Path:
+    """The paper's scenario, ``config/paper.yaml``, from the source tree or the install."""
+    here = Path(__file__).resolve()
+    for parent in here.parents:
+        candidate = parent / "config" / "paper.yaml"
+        if candidate.is_file():
+            return candidate
+        candidate = parent / "share" / "wolfhunt_ros" / "config" / "paper.yaml"
+        if candidate.is_file():
+            return candidate
+    raise ConfigError("--config", "the default scenario config/paper.yaml was not found",
+                      "pass --config FILE")
+
+
+def scenario_to_dict(scenario: Scenario) -> dict[str, Any]:
+    """The scenario as plain data, in the file's layout (round-trips through the loader)."""
+    data = dataclasses.asdict(scenario)
+    data["target"]["start"] = list(scenario.target.start)
+    data["robots"] = [{"name": r.name, "start": list(r.start)} for r in scenario.robots]
+    data["obstacles"] = [{"center": list(o.center), "radius": o.radius}
+                         for o in scenario.obstacles]
+    return data

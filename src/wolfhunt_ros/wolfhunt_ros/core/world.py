@@ -1,0 +1,188 @@
+"""The world: robot physics, the prey's random walk, capture detection and metrics."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .config import Obstacle, Scenario, Workspace
+from .rng import agent_generator
+from .wsa import Point
+
+Array = NDArray[np.float64]
+PREY_NAME = "target"
+PREY_RESAMPLES = 16
+"""Random-walk draws tried per iteration before the prey stays where it is."""
+
+
+def obstacle_array(obstacles: Sequence[Obstacle]) -> Array:
+    """Obstacles as rows ``(x, y, radius)``."""
+    rows = [(o.center[0], o.center[1], o.radius) for o in obstacles]
+    return np.array(rows, dtype=np.float64).reshape(len(rows), 3)
+
+
+def integrate(positions: Array, velocities: Array, dt: float, workspace: Workspace,
+              robot_radius: float) -> Array:
+    """Holonomic kinematics, ``q ← q + v·dt``, the body kept inside the workspace walls."""
+    moved = positions + velocities * dt
+    moved[:, 0] = np.clip(moved[:, 0], workspace.x_min + robot_radius,
+                          workspace.x_max - robot_radius)
+    moved[:, 1] = np.clip(moved[:, 1], workspace.y_min + robot_radius,
+                          workspace.y_max - robot_radius)
+    return moved
+
+
+def _reflect(value: float, low: float, high: float) -> float:
+    if value < low:
+        value = 2.0 * low - value
+    elif value > high:
+        value = 2.0 * high - value
+    return min(max(value, low), high)
+
+
+def in_obstacle(point: Point, obstacles: Sequence[Obstacle]) -> bool:
+    """Tell whether ``point`` lies inside (or on) an obstacle."""
+    return any(math.dist(point, o.center) <= o.radius for o in obstacles)
+
+
+class RandomWalkPrey:
+    """The paper's prey (section 4): ``P(i+1) = P(i) + μ``, ``μ_d`` uniform in ``[-1, 1]``.
+
+    ``μ`` is scaled by ``target.max_step``. A step that leaves the workspace is reflected
+    at the wall; one that ends inside an obstacle is drawn again, up to
+    ``PREY_RESAMPLES`` times, after which the prey stays put for this iteration.
+    """
+
+    def __init__(self, scenario: Scenario, seed: int) -> None:
+        self._workspace = scenario.workspace
+        self._obstacles = scenario.obstacles
+        self._max_step = scenario.target.max_step
+        self._generator = agent_generator(seed, PREY_NAME)
+
+    def step(self, position: Point) -> Point:
+        """The prey's position after one iteration."""
+        ws = self._workspace
+        for _ in range(PREY_RESAMPLES):
+            mu = self._generator.uniform(-1.0, 1.0, 2).tolist()
+            candidate = (_reflect(position[0] + self._max_step * mu[0], ws.x_min, ws.x_max),
+                         _reflect(position[1] + self._max_step * mu[1], ws.y_min, ws.y_max))
+            if not in_obstacle(candidate, self._obstacles):
+                return candidate
+        return position
+
+
+@dataclass(frozen=True)
+class CaptureResult:
+    """Whether the prey is encircled, and by whom."""
+
+    captured: bool
+    encircling: tuple[str, ...]
+    largest_gap: float
+
+
+def check_capture(target: Point, names: Sequence[str], positions: Array, radius: float,
+                  min_hunters: int) -> CaptureResult:
+    """Capture: at least ``min_hunters`` robots within ``radius`` of the prey, and the prey
+    strictly inside their convex hull.
+
+    The prey is strictly inside the hull of points around it exactly when the largest
+    angular gap between them, seen from the prey, is below π. A robot exactly on the prey
+    puts it on the hull, which counts as inside.
+    """
+    dx = positions[:, 0] - target[0]
+    dy = positions[:, 1] - target[1]
+    distance = np.sqrt(dx * dx + dy * dy)
+    near = [i for i in range(len(names)) if distance[i] <= radius]
+    encircling = tuple(names[i] for i in near)
+    if len(near) < min_hunters:
+        return CaptureResult(False, encircling, 2.0 * math.pi)
+    if any(distance[i] < 1e-12 for i in near):
+        return CaptureResult(True, encircling, 0.0)
+    angles = sorted(math.atan2(dy[i], dx[i]) for i in near)
+    gaps = [b - a for a, b in zip(angles, angles[1:], strict=False)]
+    gaps.append(angles[0] + 2.0 * math.pi - angles[-1])
+    largest = max(gaps)
+    return CaptureResult(largest < math.pi, encircling, largest)
+
+
+class Metrics:
+    """Safety and effort over a run: clearances, contacts, path lengths."""
+
+    def __init__(self, names: Sequence[str], obstacles: Array, robot_radius: float) -> None:
+        self.names = tuple(names)
+        self._obstacles = obstacles
+        self._radius = robot_radius
+        self.min_obstacle_clearance = math.inf
+        self.min_robot_separation = math.inf
+        self.collisions = 0
+        self.path_length = [0.0] * len(self.names)
+        self._in_contact: set[tuple[str, int, int]] = set()
+
+    def observe(self, positions: Array, previous: Array | None = None) -> None:
+        """Account for one state (and the step that led to it from ``previous``)."""
+        if previous is not None:
+            step = positions - previous
+            for i, length in enumerate(np.sqrt(step[:, 0] ** 2 + step[:, 1] ** 2).tolist()):
+                self.path_length[i] += length
+        contacts: set[tuple[str, int, int]] = set()
+        if self._obstacles.shape[0]:
+            gap = (np.sqrt((positions[:, None, 0] - self._obstacles[None, :, 0]) ** 2
+                           + (positions[:, None, 1] - self._obstacles[None, :, 1]) ** 2)
+                   - self._obstacles[None, :, 2] - self._radius)
+            self.min_obstacle_clearance = min(self.min_obstacle_clearance, float(gap.min()))
+            contacts.update(("obstacle", int(i), int(j)) for i, j in np.argwhere(gap < 0.0))
+        n = positions.shape[0]
+        if n > 1:
+            diff = positions[:, None, :] - positions[None, :, :]
+            gap = np.sqrt((diff ** 2).sum(axis=2)) - 2.0 * self._radius
+            upper = np.triu_indices(n, k=1)
+            self.min_robot_separation = min(self.min_robot_separation, float(gap[upper].min()))
+            contacts.update(("robot", int(i), int(j)) for i, j in zip(*upper, strict=True)
+                            if gap[i, j] < 0.0)
+        self.collisions += len(contacts - self._in_contact)
+        self._in_contact = contacts
+
+
+class World:
+    """The physical state of a hunt: robot positions, the prey, time and metrics."""
+
+    def __init__(self, scenario: Scenario, seed: int) -> None:
+        self.scenario = scenario
+        self.names = scenario.robot_names
+        self.obstacles = obstacle_array(scenario.obstacles)
+        self.positions: Array = np.array([r.start for r in scenario.robots], dtype=np.float64)
+        self.target: Point = scenario.target.start
+        self.iteration = 0
+        self.step = 0
+        self.prey = RandomWalkPrey(scenario, seed)
+        self.metrics = Metrics(self.names, self.obstacles, scenario.robot.radius)
+        self.metrics.observe(self.positions)
+
+    def apply_velocities(self, velocities: Array) -> None:
+        """One control step: integrate the commanded velocities (rows in robot order)."""
+        previous = self.positions
+        self.positions = integrate(previous, velocities, self.scenario.control_period,
+                                   self.scenario.workspace, self.scenario.robot.radius)
+        self.metrics.observe(self.positions, previous)
+        self.step += 1
+
+    def end_iteration(self) -> None:
+        """Close the decision period: the prey takes its step."""
+        self.target = self.prey.step(self.target)
+        self.iteration += 1
+
+    def capture(self) -> CaptureResult:
+        """Check the capture condition on the current state."""
+        capture = self.scenario.capture
+        return check_capture(self.target, self.names, self.positions, capture.radius,
+                             capture.min_hunters)
+
+    def best_cost(self) -> float:
+        """The paper's best cost (Fig. 13): distance of the robot closest to the prey."""
+        dx = self.positions[:, 0] - self.target[0]
+        dy = self.positions[:, 1] - self.target[1]
+        return float(np.sqrt(dx * dx + dy * dy).min())

@@ -1,0 +1,83 @@
+"""``wolfhunt-sim``: run one hunt headless, without ROS."""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import sys
+from collections.abc import Sequence
+
+from .core.config import MAX_ITERATIONS_BOUND, ConfigError, default_scenario_path, load_scenario
+from .core.engine import run
+from .core.io import write_json, write_jsonl
+
+EXIT_BAD_INPUT = 2
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str) -> None:  # noqa: D102 - argparse's own contract
+        self.print_usage(sys.stderr)
+        self.exit(EXIT_BAD_INPUT, f"{self.prog}: error: {message}\n")
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog="wolfhunt-sim", description="Run one multi-robot hunt headless "
+                     "(wolf swarm roles + artificial potential field) and print its result.")
+    parser.add_argument("--config", help="scenario YAML (default: the paper's scenario, "
+                        "config/paper.yaml)")
+    parser.add_argument("--seed", type=int, help="random seed (overrides the file's seed)")
+    parser.add_argument("--max-iterations", type=int,
+                        help="iteration limit (overrides the file's max_iterations; it is "
+                        "also the max_iteration of eq. 7)")
+    parser.add_argument("--summary", help="write the run's summary here (JSON)")
+    parser.add_argument("--trace", help="write one line per iteration here (JSON Lines)")
+    return parser
+
+
+def result_line(summary: dict[str, object]) -> str:
+    """The one-line result printed at the end of a run."""
+    if summary["captured"]:
+        pos = summary["capture_position"]
+        assert isinstance(pos, list)
+        outcome = (f"captured at iteration {summary['capture_iteration']} at "
+                   f"({pos[0]:.4f}, {pos[1]:.4f})")
+    else:
+        outcome = f"not captured after {summary['iterations']} iterations"
+    return (f"seed {summary['seed']}: {outcome}; collisions {summary['collisions']}, "
+            f"min obstacle clearance {summary['min_obstacle_clearance']:.3f}")
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point; returns the exit code (0 run completed, 2 bad input)."""
+    args = _parser().parse_args(argv)
+    try:
+        scenario = load_scenario(args.config or default_scenario_path())
+        if args.seed is not None:
+            if args.seed < 0:
+                raise ConfigError("--seed", f"{args.seed} is negative", "an integer >= 0")
+            scenario = dataclasses.replace(scenario, seed=args.seed)
+        if args.max_iterations is not None:
+            if not MAX_ITERATIONS_BOUND.contains(args.max_iterations):
+                raise ConfigError("--max-iterations", f"{args.max_iterations} is out of range",
+                                  f"an integer in {MAX_ITERATIONS_BOUND.describe()}")
+            scenario = dataclasses.replace(scenario, max_iterations=args.max_iterations)
+    except ConfigError as exc:
+        print(f"wolfhunt-sim: error: {exc}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    result = run(scenario)
+    outputs = [("--trace", args.trace, write_jsonl, result.trace),
+               ("--summary", args.summary, write_json, result.summary)]
+    for option, path, write, data in outputs:
+        if path:
+            try:
+                write(path, data)
+            except OSError as exc:
+                print(f"wolfhunt-sim: error: {option} {path}: cannot be written "
+                      f"({exc.strerror})", file=sys.stderr)
+                return EXIT_BAD_INPUT
+    print(result_line(result.summary))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,139 @@
+"""Artificial potential field: eqs. 9-19 against hand-worked values, and safety."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from wolfhunt_ros.core.apf import (
+    apf_velocity,
+    attractive_force,
+    repulsion_magnitude,
+    repulsive_force,
+    saturate,
+)
+from wolfhunt_ros.core.config import ApfParams, load_scenario
+from wolfhunt_ros.core.world import integrate, obstacle_array
+
+NO_ROBOTS = np.zeros((0, 2))
+
+
+def arr(*rows):
+    return np.array(rows, dtype=np.float64)
+
+
+def test_eq11_attraction_is_minus_xi_times_offset():
+    force = attractive_force(arr([1.0, 2.0]), arr([4.0, -2.0]), 1.5)
+    assert force.tolist() == [[4.5, -6.0]]
+
+
+def test_eq13_16_repulsion_magnitude_by_hand():
+    # K = 2, ρ = 1, d = 0.5: 2·(2 - 1)/0.25 = 8.
+    assert repulsion_magnitude(arr(0.5), 1.0, 2.0).tolist() == [8.0]
+
+
+def test_repulsion_is_zero_at_and_beyond_the_influence_distance():
+    assert repulsion_magnitude(arr(1.0, 1.5, 30.0), 1.0, 2.0).tolist() == [0.0, 0.0, 0.0]
+
+
+def test_obstacle_repulsion_points_away_and_uses_surface_distance():
+    params = ApfParams(repulsion=2.0, obstacle_influence=1.0)
+    # Obstacle at the origin, radius 1, robot radius 0.5, robot at (0, 2): clearance 0.5.
+    force = repulsive_force(arr([0.0, 2.0]), np.array([0]), arr([0.0, 2.0]),
+                            arr([0.0, 0.0, 1.0]), params, 0.5)
+    assert force[0, 0] == 0.0
+    assert force[0, 1] == pytest.approx(8.0)  # straight up, away from the obstacle
+    # Robot at (-2, 0): the push is along -x.
+    force = repulsive_force(arr([-2.0, 0.0]), np.array([0]), arr([-2.0, 0.0]),
+                            arr([0.0, 0.0, 1.0]), params, 0.5)
+    assert force[0, 0] == pytest.approx(-8.0)
+    assert force[0, 1] == pytest.approx(0.0, abs=1e-15)
+
+
+def test_robot_repulsion_skips_itself_and_pushes_apart():
+    params = ApfParams(repulsion=1.0, robot_influence=1.0)
+    robots = arr([0.0, 0.0], [0.9, 0.0])
+    # Body radius 0.2: body gap 0.5 → 1·(2 - 1)/0.25 = 4 each, opposite directions.
+    force = repulsive_force(robots, np.array([0, 1]), robots, np.zeros((0, 3)), params, 0.2)
+    assert force[0].tolist() == pytest.approx([-4.0, 0.0])
+    assert force[1].tolist() == pytest.approx([4.0, 0.0])
+
+
+def test_eq19_total_force_is_the_sum_over_sources():
+    params = ApfParams(repulsion=1.0, obstacle_influence=1.0)
+    # Two obstacles symmetric about the robot cancel out.
+    obstacles = arr([-1.5, 0.0, 1.0], [1.5, 0.0, 1.0])
+    force = repulsive_force(arr([0.0, 0.0]), np.array([0]), arr([0.0, 0.0]), obstacles,
+                            params, 0.0)
+    assert force[0].tolist() == pytest.approx([0.0, 0.0])
+
+
+def test_saturation_keeps_direction_and_caps_speed():
+    v = saturate(arr([3.0, 4.0], [0.3, 0.4], [0.0, 0.0]), 2.0)
+    assert v[0].tolist() == pytest.approx([1.2, 1.6])
+    assert v[1].tolist() == [0.3, 0.4]
+    assert v[2].tolist() == [0.0, 0.0]
+
+
+coords = st.floats(min_value=0.0, max_value=20.0, allow_nan=False)
+
+
+@given(st.lists(st.tuples(coords, coords, coords, coords), min_size=1, max_size=12))
+def test_each_row_is_computed_as_if_alone(rows):
+    """A hunter computing its own row gets the simulator's value bit for bit."""
+    scenario = load_scenario_paper()
+    positions = np.array([r[:2] for r in rows])
+    targets = np.array([r[2:] for r in rows])
+    obstacles = obstacle_array(scenario.obstacles)
+    together = apf_velocity(positions, targets, np.arange(len(rows)), positions, obstacles,
+                            scenario.apf, 0.2, 2.0)
+    for i in range(len(rows)):
+        alone = apf_velocity(positions[i:i + 1], targets[i:i + 1], np.array([i]), positions,
+                             obstacles, scenario.apf, 0.2, 2.0)
+        assert alone.tobytes() == together[i:i + 1].tobytes()
+
+
+def load_scenario_paper():
+    from wolfhunt_ros.core.config import default_scenario_path
+
+    return load_scenario(default_scenario_path())
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.lists(st.tuples(coords, coords), min_size=1, max_size=4), coords, coords)
+def test_a_robot_never_ends_a_control_step_inside_an_obstacle(starts, vx, vy):
+    """From any valid start (clear of obstacles and of each other), 30 APF steps toward
+    any virtual target never end with a robot's body overlapping an obstacle."""
+    scenario = load_scenario_paper()
+    obstacles = obstacle_array(scenario.obstacles)
+    radius = scenario.robot.radius
+    positions = np.array(starts)
+    clear = [
+        all(math.dist(p, o[:2]) > o[2] + radius for o in obstacles) for p in positions
+    ]
+    positions = positions[clear]
+    separated = [all(math.dist(p, q) > 2 * radius for q in positions[:i]) for i, p in
+                 enumerate(positions)]
+    positions = positions[separated]
+    if positions.shape[0] == 0:
+        return
+    targets = np.tile([vx, vy], (positions.shape[0], 1))
+    for _ in range(30):
+        v = apf_velocity(positions, targets, np.arange(len(positions)), positions, obstacles,
+                         scenario.apf, radius, scenario.robot.max_speed)
+        positions = integrate(positions, v, scenario.control_period, scenario.workspace,
+                              radius)
+        centre_distance = np.sqrt(((positions[:, None, :] - obstacles[None, :, :2]) ** 2)
+                                  .sum(axis=2))
+        assert (centre_distance > obstacles[None, :, 2] + radius).all()
+
+
+def test_coincident_robots_are_pushed_apart():
+    params = ApfParams(repulsion=1.0, robot_influence=1.0)
+    robots = arr([5.0, 5.0], [5.0, 5.0])
+    force = repulsive_force(robots, np.array([0, 1]), robots, np.zeros((0, 3)), params, 0.2)
+    assert force[0, 0] < 0.0 < force[1, 0]

@@ -1,0 +1,113 @@
+"""Scenario loading: the paper's scenario, and a clear error for each bad input."""
+
+from __future__ import annotations
+
+import copy
+
+import pytest
+import yaml
+
+from wolfhunt_ros.core.config import (
+    ConfigError,
+    default_scenario_path,
+    load_scenario,
+    scenario_from_dict,
+    scenario_to_dict,
+)
+
+
+@pytest.fixture(scope="module")
+def paper_dict():
+    return yaml.safe_load(default_scenario_path().read_text())
+
+
+def test_paper_scenario_matches_tables_1_and_2():
+    scenario = load_scenario(default_scenario_path())
+    assert scenario.target.start == (9.0, 11.5)
+    assert [r.start for r in scenario.robots] == [
+        (17.0606, 12.4411), (7.0190, 10.2650), (8.0362, 1.5193), (4.7983, 2.4664)]
+    assert [o.center for o in scenario.obstacles] == [
+        (10.0, 10.0), (8.0, 12.0), (7.0, 9.0), (8.0, 14.0), (15.0, 14.0), (11.0, 14.0)]
+    assert {o.radius for o in scenario.obstacles} == {0.7}
+    assert scenario.steps_per_iteration == 10
+
+
+def test_round_trip_through_plain_data(paper_dict):
+    scenario = scenario_from_dict(paper_dict)
+    assert scenario_from_dict(scenario_to_dict(scenario)) == scenario
+
+
+def edit(data, path, value):
+    data = copy.deepcopy(data)
+    *parents, last = path
+    node = data
+    for key in parents:
+        node = node[key]
+    if value is DELETE:
+        del node[last]
+    else:
+        node[last] = value
+    return data
+
+
+DELETE = object()
+
+CASES = [
+    # (path to change, new value, field named in the error, words in the problem)
+    (("colour",), "red", "colour", "unknown key"),
+    (("workspace", "x_max"), "wide", "workspace.x_max", "expected a number"),
+    (("workspace", "x_max"), float("nan"), "workspace.x_max", "not finite"),
+    (("workspace", "y_max"), float("inf"), "workspace.y_max", "not finite"),
+    (("workspace", "x_max"), 0.0, "workspace.x_max", "no area"),
+    (("workspace", "y_min"), DELETE, "workspace.y_min", "missing"),
+    (("obstacles", 0, "radius"), -0.7, "obstacles[0].radius", "out of range"),
+    (("obstacles", 0, "radius"), 0.0, "obstacles[0].radius", "out of range"),
+    (("obstacles", 1, "center"), [1.0], "obstacles[1].center", "expected a point"),
+    (("target", "start"), [30.0, 1.0], "target.start", "outside the workspace"),
+    (("target", "start"), [10.0, 10.2], "target.start", "inside obstacles[0]"),
+    (("robots", 0, "start"), [-1.0, 2.0], "robots[0].start", "outside the workspace"),
+    (("robots", 0, "start"), [7.0, 9.5], "robots[0].start", "inside obstacles[2]"),
+    (("robots", 1, "name"), "robot_1", "robots[1].name", "duplicate"),
+    (("robots", 1, "name"), "2robot", "robots[1].name", "not a valid robot name"),
+    (("robots", 1, "start"), [17.1, 12.4], "robots[1].start", "overlaps robots[0]"),
+    (("robots",), [{"name": "a", "start": [1.0, 1.0]}, {"name": "b", "start": [2.0, 2.0]}],
+     "robots", "cannot make a capture"),
+    (("seed",), 1.5, "seed", "expected an integer"),
+    (("seed",), True, "seed", "expected an integer"),
+    (("max_iterations",), 0, "max_iterations", "out of range"),
+    (("wsa",), {"antagonism": 0.5}, "wsa.antagonism", "out of range"),
+    (("wsa",), {"antagonism": 2.5}, "wsa.antagonism", "out of range for N = 4"),
+    (("wsa",), {"convergence": 1.5}, "wsa.convergence", "out of range"),
+    (("wsa",), {"step_factor": 1.0}, "wsa.step_factor", "out of range"),
+    (("wsa",), {"directions": 0}, "wsa.directions", "out of range"),
+    (("wsa",), {"directions": 8.5}, "wsa.directions", "expected an integer"),
+    (("wsa",), {"sector_low": 0}, "wsa.sector_low", "out of range"),
+    (("wsa",), {"sector_high": 13}, "wsa.sector_high", "exceeds wsa.directions"),
+    (("wsa",), {"lambda": 2}, "wsa.lambda", "unknown key"),
+    (("apf",), {"repulsion": -1.0}, "apf.repulsion", "out of range"),
+    (("robot",), {"max_speed": 0.0}, "robot.max_speed", "out of range"),
+    (("timing",), {"control_rate": 7.5}, "timing.control_rate", "whole number"),
+    (("capture",), {"min_hunters": 2}, "capture.min_hunters", "out of range"),
+]
+
+
+@pytest.mark.parametrize(("path", "value", "field", "words"), CASES,
+                         ids=[f"{c[2]}:{c[3]}" for c in CASES])
+def test_bad_input_names_field_problem_and_allowed(paper_dict, path, value, field, words):
+    with pytest.raises(ConfigError) as info:
+        scenario_from_dict(edit(paper_dict, path, value))
+    assert info.value.field_path == field
+    assert words in info.value.problem
+    assert info.value.allowed
+
+
+def test_unreadable_and_malformed_files(tmp_path):
+    with pytest.raises(ConfigError, match="cannot be read"):
+        load_scenario(tmp_path / "missing.yaml")
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("workspace: [1, 2\n")
+    with pytest.raises(ConfigError, match="not valid YAML at line"):
+        load_scenario(bad)
+    bad.write_text("- 1\n- 2\n")
+    with pytest.raises(ConfigError, match="expected a mapping"):
+        load_scenario(bad)

@@ -1,0 +1,121 @@
+"""The headless hunt and ``wolfhunt-sim``: determinism, formats, exit codes."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from wolfhunt_ros import sim_cli
+from wolfhunt_ros.core.config import default_scenario_path, load_scenario
+from wolfhunt_ros.core.engine import run
+from wolfhunt_ros.core.hunter import HunterBrain
+from wolfhunt_ros.core.io import read_jsonl
+from wolfhunt_ros.core.rng import DecisionStream
+from wolfhunt_ros.core.wsa import RoleState
+
+SUMMARY_KEYS = {"captured", "capture_iteration", "capture_position", "iterations",
+                "min_obstacle_clearance", "min_robot_separation", "collisions",
+                "path_length", "seed"}
+
+
+@pytest.fixture(scope="module")
+def paper():
+    return load_scenario(default_scenario_path())
+
+
+@settings(max_examples=10, deadline=None)
+@given(st.integers(min_value=0, max_value=2**32))
+def test_same_seed_same_trace(seed):
+    scenario = load_scenario(default_scenario_path())
+    first, second = run(scenario, seed), run(scenario, seed)
+    assert first.trace == second.trace
+    assert first.summary == second.summary
+
+
+def test_other_seed_other_run(paper):
+    assert run(paper, 1).trace != run(paper, 2).trace
+
+
+def test_paper_scenario_run_is_a_safe_capture(paper):
+    result = run(paper, 0)
+    summary = result.summary
+    assert SUMMARY_KEYS <= summary.keys()
+    assert summary["captured"]
+    assert summary["collisions"] == 0
+    assert summary["min_obstacle_clearance"] > 0
+    assert summary["iterations"] == summary["capture_iteration"] == len(result.trace) - 1
+    assert summary["capture_position"] == result.trace[-1]["target"]
+    assert set(summary["path_length"]) == set(paper.robot_names)
+
+
+def test_trace_lines_have_the_documented_shape(paper):
+    trace = run(paper, 0).trace
+    assert trace[0]["iteration"] == 0
+    assert trace[0]["target"] == list(paper.target.start)
+    for i, line in enumerate(trace):
+        assert line["iteration"] == i
+        assert set(line["robots"]) == set(paper.robot_names)
+        roles = [r["role"] for r in line["robots"].values()]
+        assert roles.count("leader") == 1 and roles.count("antagonist") == 1
+        for robot in line["robots"].values():
+            assert len(robot["position"]) == 2 and len(robot["virtual_target"]) == 2
+
+
+def test_iteration_limit_ends_an_uncaptured_run(paper):
+    result = run(dataclasses.replace(paper, max_iterations=3), 0)
+    assert not result.summary["captured"]
+    assert result.summary["iterations"] == 3
+    assert result.summary["capture_iteration"] is None
+    assert len(result.trace) == 4
+
+
+def test_decision_stream_is_addressed_by_iteration():
+    in_order = DecisionStream(5, "robot_1")
+    values = [in_order.draws(i) for i in range(6)]
+    jumping = DecisionStream(5, "robot_1")
+    assert jumping.draws(4) == values[4]
+    assert jumping.draws(1) == values[1]  # going back restarts the stream
+    assert jumping.draws(5) == values[5]
+    assert DecisionStream(5, "robot_2").draws(0) != values[0]
+
+
+def test_hunter_without_roles_holds_its_position(paper):
+    brain = HunterBrain(paper, "robot_1", 0)
+    positions = np.array([r.start for r in paper.robots])
+    assert brain.velocity(positions) == (0.0, 0.0)  # far from everything: no force
+    decision = brain.decide(0, positions, paper.target.start, RoleState("robot_2", {}))
+    assert decision.virtual_target == paper.robots[0].start
+
+
+def test_cli_writes_summary_and_trace_matching_the_library(paper, tmp_path, capsys):
+    summary, trace = tmp_path / "s.json", tmp_path / "t.jsonl"
+    code = sim_cli.main(["--seed", "4", "--summary", str(summary), "--trace", str(trace)])
+    assert code == 0
+    expected = run(paper, 4)
+    assert json.loads(summary.read_text()) == expected.summary
+    assert read_jsonl(trace) == expected.trace
+    line = capsys.readouterr().out.strip()
+    assert line.startswith("seed 4: captured at iteration ")
+    assert not list(tmp_path.glob("*.partial"))
+
+
+@pytest.mark.parametrize("argv", [["--seed", "-3"], ["--max-iterations", "0"],
+                                  ["--seed", "x"], ["--config", "/nonexistent.yaml"],
+                                  ["--bogus"]])
+def test_cli_bad_input_exits_2_with_a_message(argv, capsys):
+    with pytest.raises(SystemExit) as info:
+        raise SystemExit(sim_cli.main(argv))
+    assert info.value.code == 2
+    err = capsys.readouterr().err
+    assert "error" in err and "Traceback" not in err
+
+
+def test_cli_max_iterations_override(tmp_path):
+    summary = tmp_path / "s.json"
+    assert sim_cli.main(["--max-iterations", "2", "--summary", str(summary)]) == 0
+    assert json.loads(summary.read_text())["iterations"] <= 2
