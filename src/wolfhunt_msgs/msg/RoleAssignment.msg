@@ -1,0 +1,18 @@
+# The role and behaviour of one robot for one decision iteration of the hunt.
+
+# Roles (values of `role`).
+uint8 LEADER=0      # the robot closest to the prey; it chases the prey
+uint8 FOLLOWER=1    # a robot that follows the leader's summons and encircles the prey
+uint8 ANTAGONIST=2  # a robot that searches its own sector instead of following
+
+# Behaviours (values of `behaviour`).
+uint8 BEHAVIOUR_CHASING=0    # leader: steps toward the prey
+uint8 BEHAVIOUR_SUMMONING=1  # follower: moves toward the leader when summoned (eq. 6)
+uint8 BEHAVIOUR_PREYING=2    # follower: moves toward its place around the prey (eq. 7)
+uint8 BEHAVIOUR_SEARCHING=3  # antagonist: sector search around the prey (eqs. 1-4)
+
+string robot                # name of the robot this assignment is for, e.g. "robot_1"
+uint8 role                  # one of the role constants above
+uint8 behaviour             # one of the BEHAVIOUR_* constants above
+float64 fitness             # negative distance from the robot to the prey, distance units (higher is better)
+float64 distance_to_leader  # distance from the robot to the leader, distance units, map frame (0 for the leader)
