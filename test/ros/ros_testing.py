@@ -1,0 +1,127 @@
+"""Helpers for launch-free ROS 2 tests: isolated contexts and bounded spinning.
+
+Every test graph gets its own ``rclpy`` :class:`~rclpy.context.Context` on a ROS domain of
+its own, with localhost-only discovery, so tests can run side by side with each other (in
+several pytest processes) and with a demo. Use them through the fixtures of ``conftest.py``
+(``ros_context``, ``ros_executor``, ``ros_node``); import :func:`spin_until` from here::
+
+    from ros_testing import spin_until
+"""
+
+from __future__ import annotations
+
+import fcntl
+import os
+import tempfile
+import time
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from pathlib import Path
+from typing import IO
+
+import rclpy
+from rclpy.context import Context
+from rclpy.executors import Executor
+
+#: ROS domain ids the tests take their domains from (inclusive bounds). Override with
+#: WOLFHUNT_TEST_DOMAIN_IDS="FIRST-LAST".
+DEFAULT_DOMAIN_IDS = (100, 199)
+
+#: Where the per-domain lock files live: a domain is in use while its file is locked.
+LOCK_DIR = Path(tempfile.gettempdir()) / 'wolfhunt-ros-domains'
+
+#: The longest a single ``spin_once`` blocks inside :func:`spin_until`.
+SPIN_STEP_SEC = 0.05
+
+#: Discovery and transport settings of every test graph (read by the RMW at node creation).
+ISOLATION_ENV = {
+    # Only participants on this machine are discovered.
+    'ROS_AUTOMATIC_DISCOVERY_RANGE': 'LOCALHOST',
+    # Fast DDS's shared-memory transport can freeze processes at exit; UDP has no such issue.
+    'FASTDDS_BUILTIN_TRANSPORTS': 'UDPv4',
+}
+
+
+def apply_isolation_env() -> None:
+    """Set the process environment every test graph needs, before any context is made."""
+    os.environ.update(ISOLATION_ENV)
+    # The deprecated switch would conflict with ROS_AUTOMATIC_DISCOVERY_RANGE.
+    os.environ.pop('ROS_LOCALHOST_ONLY', None)
+    # Keep ROS log files out of the home directory.
+    if 'ROS_LOG_DIR' not in os.environ:
+        os.environ['ROS_LOG_DIR'] = tempfile.mkdtemp(prefix='wolfhunt-ros-log-')
+
+
+def domain_id_range() -> tuple[int, int]:
+    """Return the inclusive range of ROS domain ids the tests may use."""
+    spec = os.environ.get('WOLFHUNT_TEST_DOMAIN_IDS')
+    if not spec:
+        return DEFAULT_DOMAIN_IDS
+    first, _, last = spec.partition('-')
+    low, high = int(first), int(last or first)
+    if not 0 <= low <= high <= 232:
+        raise ValueError(f'WOLFHUNT_TEST_DOMAIN_IDS={spec!r} is not a range within 0-232')
+    return low, high
+
+
+@contextmanager
+def reserved_domain_id() -> Iterator[int]:
+    """Reserve a ROS domain id no other test on this machine uses while the block runs.
+
+    The search starts at an offset derived from the process id and the pytest-xdist worker,
+    and each id is claimed with an exclusive lock on a file in :data:`LOCK_DIR`, so
+    concurrent test processes never share a domain.
+    """
+    low, high = domain_id_range()
+    span = high - low + 1
+    worker = os.environ.get('PYTEST_XDIST_WORKER', 'gw0').lstrip('gw')
+    start = (os.getpid() * 7 + (int(worker) if worker.isdigit() else 0) * 13) % span
+    LOCK_DIR.mkdir(parents=True, exist_ok=True)
+    for offset in range(span):
+        domain_id = low + (start + offset) % span
+        handle: IO[str] = open(LOCK_DIR / f'{domain_id}.lock', 'a')
+        try:
+            fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            handle.close()
+            continue
+        try:
+            yield domain_id
+        finally:
+            fcntl.flock(handle, fcntl.LOCK_UN)
+            handle.close()
+        return
+    raise RuntimeError(f'all ROS domain ids {low}-{high} are in use by other tests')
+
+
+@contextmanager
+def isolated_context(domain_id: int) -> Iterator[Context]:
+    """Yield a fresh, initialised rclpy context on ``domain_id``; shut it down afterwards."""
+    apply_isolation_env()
+    context = Context()
+    rclpy.init(args=[], context=context, domain_id=domain_id)
+    try:
+        yield context
+    finally:
+        context.try_shutdown()
+
+
+def spin_until(
+    executor: Executor,
+    predicate: Callable[[], bool],
+    timeout_sec: float,
+) -> bool:
+    """Spin ``executor`` until ``predicate()`` holds or ``timeout_sec`` has passed.
+
+    Each ``spin_once`` blocks at most :data:`SPIN_STEP_SEC`, so the wait is bounded. The
+    predicate is checked before the first spin and after each one.
+
+    :return: whether the predicate held before the deadline.
+    """
+    deadline = time.monotonic() + timeout_sec
+    while not predicate():
+        remaining = deadline - time.monotonic()
+        if remaining <= 0:
+            return predicate()
+        executor.spin_once(timeout_sec=min(SPIN_STEP_SEC, remaining))
+    return True
