@@ -39,7 +39,7 @@ setup(
     maintainer_email='wolfhunt@example.com',
     description='Wolf-pack hunting of a moving prey by a team of ROS 2 robots.',
     license='Apache-2.0',
-    tests_require=['pytest'],
+    extras_require={'test': ['pytest']},
     entry_points={
         'console_scripts': CONSOLE_SCRIPTS,
     },
