@@ -106,8 +106,11 @@ def load_scenario_paper():
 @settings(max_examples=300, deadline=None)
 @given(st.lists(st.tuples(coords, coords), min_size=1, max_size=4), coords, coords)
 def test_a_robot_never_ends_a_control_step_inside_an_obstacle(starts, vx, vy):
-    """From any valid start (clear of obstacles and of each other), 30 APF steps toward
-    any virtual target never end with a robot's body overlapping an obstacle."""
+    """No body ever overlaps an obstacle after a control step.
+
+    From any valid start (clear of obstacles and of each other), 30 APF steps toward any
+    virtual target.
+    """
     scenario = load_scenario_paper()
     obstacles = obstacle_array(scenario.obstacles)
     radius = scenario.robot.radius

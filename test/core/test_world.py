@@ -62,8 +62,10 @@ def test_min_hunters_is_honoured():
 @given(st.lists(st.floats(0, 359.99), min_size=3, max_size=8), st.floats(0.1, 1.9),
        st.floats(0, 359.99))
 def test_capture_iff_no_half_plane_holds_every_robot(angles, radius, rotation):
-    """Property: encircled exactly when no line through the prey has all robots on one
-    side (checked by brute force over the robots' own directions)."""
+    """Encircled exactly when no line through the prey has every robot on one side.
+
+    Checked by brute force over the robots' own directions.
+    """
     positions = ring(radius, [a + rotation for a in angles])
     result = check_capture((0.0, 0.0), [f"r{i}" for i in range(len(angles))], positions,
                            2.0, 3)

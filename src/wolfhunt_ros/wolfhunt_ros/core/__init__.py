@@ -1,0 +1,1 @@
+"""The ROS-free hunting core: configuration, WSA roles, APF, world, headless loop."""

@@ -60,8 +60,13 @@ class RunResult:
     trace: list[TraceLine]
 
 
-def summarize(world: World, seed: int, capture: CaptureResult) -> dict[str, Any]:
-    """The run's summary, in the format of ``wolfhunt-sim --summary``."""
+def summarize(world: World, seed: int, capture: CaptureResult,
+              complete: bool = True) -> dict[str, Any]:
+    """The run's summary, in the format of ``wolfhunt-sim --summary``.
+
+    ``complete`` is false for a run that was stopped before capture or its iteration
+    limit; its other fields then describe the run up to where it stopped.
+    """
     metrics = world.metrics
 
     def finite(value: float) -> float | None:
@@ -78,6 +83,7 @@ def summarize(world: World, seed: int, capture: CaptureResult) -> dict[str, Any]
         "collisions": metrics.collisions,
         "path_length": dict(zip(metrics.names, metrics.path_length, strict=True)),
         "seed": seed,
+        "complete": complete,
     }
 
 

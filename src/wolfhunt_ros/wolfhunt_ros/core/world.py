@@ -86,12 +86,12 @@ class CaptureResult:
 
 def check_capture(target: Point, names: Sequence[str], positions: Array, radius: float,
                   min_hunters: int) -> CaptureResult:
-    """Capture: at least ``min_hunters`` robots within ``radius`` of the prey, and the prey
-    strictly inside their convex hull.
+    """Capture: ``min_hunters`` robots near the prey, the prey inside their hull.
 
-    The prey is strictly inside the hull of points around it exactly when the largest
-    angular gap between them, seen from the prey, is below π. A robot exactly on the prey
-    puts it on the hull, which counts as inside.
+    At least ``min_hunters`` robots within ``radius`` of the prey, and the prey strictly
+    inside their convex hull. The prey is strictly inside the hull of points around it
+    exactly when the largest angular gap between them, seen from the prey, is below π.
+    A robot exactly on the prey puts it on the hull, which counts as inside.
     """
     dx = positions[:, 0] - target[0]
     dy = positions[:, 1] - target[1]
@@ -170,10 +170,23 @@ class World:
         self.metrics.observe(self.positions, previous)
         self.step += 1
 
-    def end_iteration(self) -> None:
-        """Close the decision period: the prey takes its step."""
-        self.target = self.prey.step(self.target)
+    def end_iteration(self, random_prey: bool = True) -> None:
+        """Close the decision period: the prey takes its random-walk step (if it walks)."""
+        if random_prey:
+            self.target = self.prey.step(self.target)
         self.iteration += 1
+
+    def move_target(self, velocity: tuple[float, float]) -> None:
+        """Drive the prey at ``velocity`` for one control step (a person playing the prey).
+
+        The prey stays inside the workspace; a step that would end inside an obstacle is
+        not taken.
+        """
+        ws, dt = self.scenario.workspace, self.scenario.control_period
+        candidate = (min(max(self.target[0] + velocity[0] * dt, ws.x_min), ws.x_max),
+                     min(max(self.target[1] + velocity[1] * dt, ws.y_min), ws.y_max))
+        if not in_obstacle(candidate, self.scenario.obstacles):
+            self.target = candidate
 
     def capture(self) -> CaptureResult:
         """Check the capture condition on the current state."""

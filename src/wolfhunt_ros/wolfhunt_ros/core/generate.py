@@ -1,0 +1,77 @@
+"""Random valid scenarios: nothing starts inside an obstacle or overlapping a robot."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .config import Obstacle, RobotSpec, Scenario, TargetSpec, Workspace, WsaParams
+
+MAX_TRIES = 10_000
+
+
+def random_scenario(
+    seed: int,
+    n_robots: int,
+    n_obstacles: int,
+    size: float = 20.0,
+    obstacle_radius: tuple[float, float] = (0.5, 1.0),
+    base: Scenario | None = None,
+) -> Scenario:
+    """A ``size`` x ``size`` scenario with random obstacles, robots and prey start.
+
+    Obstacles do not overlap each other (their surfaces are at least one robot diameter
+    apart); every start keeps at least a body's clearance from every obstacle and every
+    other robot. Parameters other than the scene come from ``base`` (default: the
+    defaults), with ``wsa.antagonism`` clamped into ``[1, N/2]``.
+    """
+    rng = np.random.default_rng(seed)
+    defaults = base or Scenario(Workspace(0, 1, 0, 1), TargetSpec((0.5, 0.5)), (), ())
+    body = defaults.robot.radius
+    workspace = Workspace(0.0, size, 0.0, size)
+
+    def draw_point(margin: float) -> tuple[float, float]:
+        x, y = rng.uniform(margin, size - margin, 2).tolist()
+        return (x, y)
+
+    obstacles: list[Obstacle] = []
+    tries = 0
+    while len(obstacles) < n_obstacles:
+        tries += 1
+        if tries > MAX_TRIES:
+            raise ValueError(f"could not place {n_obstacles} obstacles in {size} x {size}")
+        radius = float(rng.uniform(*obstacle_radius))
+        centre = draw_point(radius)
+        if all(math.dist(centre, o.center) > radius + o.radius + 4.0 * body
+               for o in obstacles):
+            obstacles.append(Obstacle(centre, radius))
+
+    def free(point: tuple[float, float], others: list[tuple[float, float]]) -> bool:
+        return all(math.dist(point, o.center) > o.radius + 2.0 * body for o in obstacles) \
+            and all(math.dist(point, q) > 4.0 * body for q in others)
+
+    points: list[tuple[float, float]] = []
+    tries = 0
+    while len(points) < n_robots + 1:
+        tries += 1
+        if tries > MAX_TRIES:
+            raise ValueError(f"could not place {n_robots} robots in {size} x {size}")
+        candidate = draw_point(2.0 * body)
+        if free(candidate, points):
+            points.append(candidate)
+    antagonism = min(max(defaults.wsa.antagonism, 1.0), n_robots / 2)
+    wsa = WsaParams(**{**defaults.wsa.__dict__, "antagonism": antagonism})
+    return Scenario(
+        workspace=workspace,
+        target=TargetSpec(points[0], defaults.target.max_step),
+        robots=tuple(RobotSpec(f"robot_{i + 1}", p) for i, p in enumerate(points[1:])),
+        obstacles=tuple(obstacles),
+        seed=seed,
+        max_iterations=defaults.max_iterations,
+        wsa=wsa,
+        apf=defaults.apf,
+        robot=defaults.robot,
+        timing=defaults.timing,
+        capture=defaults.capture,
+    )
