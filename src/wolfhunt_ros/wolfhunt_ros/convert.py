@@ -1,0 +1,146 @@
+"""Conversions between the core's plain values and ROS messages: pure functions only.
+
+Positions travel as ``float64`` message fields, so every conversion here is exact: a value
+that goes through a message comes back bit for bit.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from builtin_interfaces.msg import Time
+from geometry_msgs.msg import Point as PointMsg
+from geometry_msgs.msg import Pose, Twist
+from std_msgs.msg import Header
+
+from wolfhunt_msgs.msg import HunterCommand, RoleArray, RoleAssignment, WorldState
+
+from .core.apf import Array
+from .core.wsa import Behaviour, Decision, Point, Role, RoleState, behaviour_of, fitness
+
+FRAME = "map"
+
+
+def sim_time(step: int, control_period: float) -> Time:
+    """The sim time of control step ``step`` as a ROS time."""
+    nanoseconds = round(step * control_period * 1e9)
+    return Time(sec=nanoseconds // 1_000_000_000, nanosec=nanoseconds % 1_000_000_000)
+
+
+def header(step: int, control_period: float) -> Header:
+    """A ``map``-frame header stamped with the sim time of ``step``."""
+    return Header(stamp=sim_time(step, control_period), frame_id=FRAME)
+
+
+def pose_from_point(point: Sequence[float]) -> Pose:
+    """A pose at ``point`` (z = 0, identity orientation)."""
+    pose = Pose()
+    pose.position.x = float(point[0])
+    pose.position.y = float(point[1])
+    return pose
+
+
+def point_from_pose(pose: Pose) -> Point:
+    """The planar position of a pose."""
+    return (pose.position.x, pose.position.y)
+
+
+def point_msg(point: Sequence[float]) -> PointMsg:
+    """A ``geometry_msgs/Point`` at ``point``."""
+    return PointMsg(x=float(point[0]), y=float(point[1]), z=0.0)
+
+
+def twist_from_velocity(velocity: Sequence[float]) -> Twist:
+    """A planar velocity as a twist (linear x, y; no rotation)."""
+    twist = Twist()
+    twist.linear.x = float(velocity[0])
+    twist.linear.y = float(velocity[1])
+    return twist
+
+
+def velocity_from_twist(twist: Twist) -> tuple[float, float]:
+    """The planar linear velocity of a twist."""
+    return (twist.linear.x, twist.linear.y)
+
+
+@dataclass(frozen=True)
+class StateSnapshot:
+    """What a ``WorldState`` says, as core values."""
+
+    step: int
+    iteration: int
+    decision: bool
+    names: tuple[str, ...]
+    positions: Array
+    active: tuple[bool, ...]
+    target: Point
+    finished: bool
+
+
+def world_state_msg(snapshot: StateSnapshot, control_period: float) -> WorldState:
+    """Build the world's per-step message."""
+    return WorldState(
+        header=header(snapshot.step, control_period),
+        step=snapshot.step,
+        iteration=snapshot.iteration,
+        decision=snapshot.decision,
+        robot_names=list(snapshot.names),
+        robot_poses=[pose_from_point(p) for p in snapshot.positions],
+        robot_active=list(snapshot.active),
+        target_pose=pose_from_point(snapshot.target),
+        finished=snapshot.finished,
+    )
+
+
+def snapshot_from_msg(msg: WorldState) -> StateSnapshot:
+    """Read the world's per-step message."""
+    positions = np.array([point_from_pose(p) for p in msg.robot_poses],
+                         dtype=np.float64).reshape(len(msg.robot_poses), 2)
+    return StateSnapshot(
+        step=msg.step, iteration=msg.iteration, decision=msg.decision,
+        names=tuple(msg.robot_names), positions=positions,
+        active=tuple(bool(a) for a in msg.robot_active),
+        target=point_from_pose(msg.target_pose), finished=msg.finished,
+    )
+
+
+def role_array_msg(roles: RoleState, iteration: int, step: int, names: Sequence[str],
+                   positions: Array, target: Point, d_conv: float,
+                   control_period: float) -> RoleArray:
+    """The coordinator's assignment: every robot's role, behaviour and fitness."""
+    index = {name: i for i, name in enumerate(names)}
+    leader = positions[index[roles.leader]]
+    assignments = []
+    for name, role in roles.roles.items():
+        position = positions[index[name]]
+        distance = float(np.hypot(*(leader - position)))
+        point = (float(position[0]), float(position[1]))
+        assignments.append(RoleAssignment(
+            robot=name, role=int(role), behaviour=int(behaviour_of(role, distance, d_conv)),
+            fitness=fitness(point, target), distance_to_leader=distance))
+    return RoleArray(header=header(step, control_period), iteration=iteration, step=step,
+                     leader=roles.leader, assignments=assignments)
+
+
+def roles_from_msg(msg: RoleArray) -> RoleState:
+    """The role state an assignment message carries."""
+    return RoleState(leader=msg.leader,
+                     roles={a.robot: Role(a.role) for a in msg.assignments})
+
+
+def hunter_command_msg(robot: str, step: int, velocity: Sequence[float], decision: Decision,
+                       control_period: float) -> HunterCommand:
+    """A hunter's answer to one world state."""
+    return HunterCommand(
+        header=header(step, control_period), robot=robot, step=step,
+        cmd_vel=twist_from_velocity(velocity), virtual_target=point_msg(decision.virtual_target),
+        role=int(decision.role), behaviour=int(decision.behaviour))
+
+
+def decision_from_command(msg: HunterCommand) -> Decision:
+    """The decision a hunter's command reports."""
+    return Decision(Role(msg.role), Behaviour(msg.behaviour),
+                    (msg.virtual_target.x, msg.virtual_target.y))
+

@@ -1,0 +1,70 @@
+"""``coordinator``: elects the leader by fitness and keeps the antagonists in bounds.
+
+On every decision state of the world it assigns the roles of the active robots and
+publishes them, latched, on ``/wolfhunt/roles``.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from rclpy.node import Node
+
+from wolfhunt_msgs.msg import RoleArray, WorldState
+
+from ..convert import role_array_msg, snapshot_from_msg
+from ..core.engine import Coordinator
+from ..core.wsa import convergence_distance
+from ..ros_common import (
+    COMMON_PARAMS,
+    LATCHED_QOS,
+    ROLES_TOPIC,
+    STATE_TOPIC,
+    STREAM_QOS,
+    declare_parameters,
+    run_node,
+    scenario_from_params,
+)
+
+
+class CoordinatorNode(Node):
+    """A thin adapter around the core's role assignment."""
+
+    def __init__(self, **kwargs: Any) -> None:
+        super().__init__("coordinator", **kwargs)
+        self.finished = False
+        self.scenario = scenario_from_params(declare_parameters(self, COMMON_PARAMS))
+        self.coordinator = Coordinator(self.scenario)
+        self.d_conv = convergence_distance(self.scenario.workspace,
+                                           self.scenario.wsa.convergence)
+        self.last_step = -1
+        self.roles_pub = self.create_publisher(RoleArray, ROLES_TOPIC, LATCHED_QOS)
+        self.create_subscription(WorldState, STATE_TOPIC, self._on_state, STREAM_QOS)
+        self.get_logger().info("coordinator ready")
+
+    def _on_state(self, msg: WorldState) -> None:
+        if msg.finished:
+            self.finished = True
+            return
+        if not msg.decision or msg.step == self.last_step:
+            return  # not a decision, or the world resending a state already assigned
+        snapshot = snapshot_from_msg(msg)
+        active = [i for i, a in enumerate(snapshot.active) if a]
+        if not active:
+            return
+        names = [snapshot.names[i] for i in active]
+        positions = snapshot.positions[active]
+        previous = self.coordinator.roles
+        roles = self.coordinator.assign(names, positions, snapshot.target)
+        self.last_step = msg.step
+        if previous is not None and previous.leader != roles.leader:
+            self.get_logger().info(f"iteration {msg.iteration}: {roles.leader} leads "
+                                   f"({previous.leader} was leader)")
+        self.roles_pub.publish(role_array_msg(
+            roles, msg.iteration, msg.step, names, positions, snapshot.target, self.d_conv,
+            self.scenario.control_period))
+
+
+def main(args: list[str] | None = None) -> int:
+    """Console entry point ``coordinator``."""
+    return run_node(CoordinatorNode, args)

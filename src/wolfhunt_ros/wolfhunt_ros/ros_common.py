@@ -1,0 +1,193 @@
+"""What the nodes share: topic names, QoS profiles, parameter declaration, ``main()``."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import sys
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import rclpy
+from rcl_interfaces.msg import (
+    FloatingPointRange,
+    IntegerRange,
+    ParameterDescriptor,
+    ParameterType,
+    SetParametersResult,
+)
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+from .core.config import ConfigError, Scenario, default_scenario_path, load_scenario
+
+STATE_TOPIC = "/wolfhunt/state"
+ROLES_TOPIC = "/wolfhunt/roles"
+STATUS_TOPIC = "/wolfhunt/status"
+MARKERS_TOPIC = "/wolfhunt/markers"
+TARGET_POSE_TOPIC = "/target/pose"
+TARGET_CMD_TOPIC = "/target/cmd_vel"
+
+
+def robot_topic(robot: str, leaf: str) -> str:
+    """``/<robot>/<leaf>``, e.g. ``/robot_1/pose``."""
+    return f"/{robot}/{leaf}"
+
+
+# Every message of a lockstep run matters (the bag must hold them all): reliable, with a
+# queue longer than the handful of messages in flight in one step.
+STREAM_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100,
+                        reliability=ReliabilityPolicy.RELIABLE,
+                        durability=DurabilityPolicy.VOLATILE)
+# Latched state: a late joiner gets the last message.
+LATCHED_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
+                         reliability=ReliabilityPolicy.RELIABLE,
+                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
+# Velocity commands: only the newest matters.
+COMMAND_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
+                         reliability=ReliabilityPolicy.RELIABLE,
+                         durability=DurabilityPolicy.VOLATILE)
+# /clock as ROS's own ClockQoS: best effort, newest only.
+CLOCK_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
+                       reliability=ReliabilityPolicy.BEST_EFFORT,
+                       durability=DurabilityPolicy.VOLATILE)
+
+
+@dataclass(frozen=True)
+class ParamDef:
+    """A ROS parameter: default, description, range, and whether it may change at run time.
+
+    ``low``/``high`` bound numbers (inclusive); ``choices`` bounds strings.
+    """
+
+    name: str
+    default: Any
+    description: str
+    low: float | None = None
+    high: float | None = None
+    choices: tuple[str, ...] = ()
+    read_only: bool = True
+
+    def descriptor(self) -> ParameterDescriptor:
+        """The descriptor announced to ROS tools."""
+        allowed = f" One of: {', '.join(self.choices)}." if self.choices else ""
+        descriptor = ParameterDescriptor(name=self.name, description=self.description + allowed,
+                                         read_only=self.read_only)
+        if isinstance(self.default, bool) or self.low is None:
+            return descriptor
+        if isinstance(self.default, int):
+            descriptor.type = ParameterType.PARAMETER_INTEGER
+            descriptor.integer_range = [IntegerRange(
+                from_value=int(self.low), to_value=int(self.high if self.high is not None
+                                                        else 2**62), step=0)]
+        else:
+            descriptor.type = ParameterType.PARAMETER_DOUBLE
+            descriptor.floating_point_range = [FloatingPointRange(
+                from_value=float(self.low),
+                to_value=float(self.high if self.high is not None else sys.float_info.max),
+                step=0.0)]
+        return descriptor
+
+    def problem(self, value: Any) -> str | None:
+        """Why ``value`` is refused, or ``None`` when it is allowed."""
+        expected = type(self.default)
+        if expected is float and isinstance(value, int) and not isinstance(value, bool):
+            value = float(value)
+        if not isinstance(value, expected) or (expected is int and isinstance(value, bool)):
+            return (f"{self.name} must be a {expected.__name__}, got "
+                    f"{type(value).__name__} {value!r}")
+        if isinstance(value, float) and not math.isfinite(value):
+            return f"{self.name} must be finite, got {value!r}"
+        if self.choices and value not in self.choices:
+            return f"{self.name} must be one of {', '.join(self.choices)}, got {value!r}"
+        if self.low is not None and value < self.low:
+            return f"{self.name} must be >= {self.low:g}, got {value!r}"
+        if self.high is not None and value > self.high:
+            return f"{self.name} must be <= {self.high:g}, got {value!r}"
+        return None
+
+
+COMMON_PARAMS = (
+    ParamDef("config", "", "Scenario YAML (empty: the paper's scenario, config/paper.yaml). "
+             "Every process of a graph must use the same file."),
+    ParamDef("seed", -1, "Random seed; -1 takes the seed of the config file.", low=-1,
+             high=2**62),
+    ParamDef("max_iterations", 0, "Iteration limit (and max_iteration of eq. 7); 0 takes the "
+             "config file's.", low=0, high=1_000_000),
+)
+
+
+class ParameterError(ValueError):
+    """A node was started with a parameter value it refuses."""
+
+
+def declare_parameters(node: Node, defs: Sequence[ParamDef]) -> dict[str, Any]:
+    """Declare ``defs`` with descriptors, check their start-up values, and guard changes.
+
+    Start-up values out of range raise :class:`ParameterError`; a later ``set_parameters``
+    with a bad value is refused with the reason, and the node keeps its old value.
+    """
+    by_name = {d.name: d for d in defs}
+    values: dict[str, Any] = {}
+    for d in defs:
+        value = node.declare_parameter(d.name, d.default, d.descriptor()).value
+        problem = d.problem(value)
+        if problem is not None:
+            raise ParameterError(problem)
+        values[d.name] = float(value) if isinstance(d.default, float) else value
+
+    def on_set(params: list[Parameter]) -> SetParametersResult:
+        for p in params:
+            d = by_name.get(p.name)
+            if d is None:
+                continue
+            problem = d.problem(p.value)
+            if problem is not None:
+                return SetParametersResult(successful=False, reason=problem)
+        return SetParametersResult(successful=True)
+
+    node.add_on_set_parameters_callback(on_set)
+    return values
+
+
+def scenario_from_params(values: dict[str, Any]) -> Scenario:
+    """The scenario the ``config``, ``seed`` and ``max_iterations`` parameters name."""
+    scenario = load_scenario(values["config"] or default_scenario_path())
+    if values["seed"] >= 0:
+        scenario = dataclasses.replace(scenario, seed=values["seed"])
+    if values["max_iterations"] > 0:
+        scenario = dataclasses.replace(scenario, max_iterations=values["max_iterations"])
+    return scenario
+
+
+def run_node(factory: Callable[[], Node], args: Sequence[str] | None = None) -> int:
+    """The Jazzy ``main()``: init, spin until the node is done, shutdown or Ctrl-C.
+
+    A node ends its own run by setting its ``finished`` attribute (the world does when the
+    hunt is over, the others when they hear it); its ``exit_code`` attribute, if any, is
+    the process's. A bad parameter or configuration ends the process with exit code 2 and
+    a one-line message, never a traceback.
+    """
+    rclpy.init(args=args)
+    node: Node | None = None
+    code = 0
+    try:
+        node = factory()
+        executor = SingleThreadedExecutor()
+        executor.add_node(node)
+        while rclpy.ok() and not getattr(node, "finished", False):
+            executor.spin_once(timeout_sec=0.1)
+        code = getattr(node, "exit_code", 0)
+    except (ParameterError, ConfigError) as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        code = 2
+    except (KeyboardInterrupt, ExternalShutdownException):
+        code = getattr(node, "exit_code", 0) if node is not None else 0
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return code

@@ -1,0 +1,60 @@
+"""The node graph in one process: it hunts, and reproduces the core's trace exactly."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import pytest
+import yaml
+from rclpy.executors import SingleThreadedExecutor
+
+from ros_testing import spin_until
+from wolfhunt_ros.core.config import default_scenario_path, load_scenario, scenario_to_dict
+from wolfhunt_ros.core.engine import run
+from wolfhunt_ros.core.io import read_jsonl
+from wolfhunt_ros.graph import build_graph
+
+#: Bounded waits, generous for a loaded 2-core machine; a slow machine only waits longer.
+HUNT_TIMEOUT_SEC = 300.0
+
+
+def hunt(context, config, seed, tmp_path, **world_params):
+    trace, summary = tmp_path / "trace.jsonl", tmp_path / "summary.json"
+    graph = build_graph(context, str(config), seed,
+                        {"trace_path": str(trace), "summary_path": str(summary),
+                         **world_params})
+    executor = SingleThreadedExecutor(context=context)
+    try:
+        graph.add_to(executor)
+        done = spin_until(executor, lambda: graph.world.finished, HUNT_TIMEOUT_SEC)
+        assert done, f"the hunt did not end within {HUNT_TIMEOUT_SEC} s"
+    finally:
+        executor.shutdown(timeout_sec=5.0)
+        graph.destroy()
+    return read_jsonl(trace), yaml.safe_load(summary.read_text())
+
+
+def test_paper_scenario_ends_in_capture(ros_context, tmp_path):
+    trace, summary = hunt(ros_context, default_scenario_path(), 0, tmp_path)
+    assert summary["captured"] and summary["complete"]
+    assert summary["collisions"] == 0
+    assert len(trace) == summary["iterations"] + 1
+
+
+def three_robot_config(tmp_path):
+    data = scenario_to_dict(load_scenario(default_scenario_path()))
+    data["robots"] = data["robots"][:3]
+    data["wsa"]["antagonism"] = 1.5
+    path = tmp_path / "three.yaml"
+    path.write_text(yaml.safe_dump(data))
+    return path
+
+
+@pytest.mark.parametrize("robots", [4, 3])
+@pytest.mark.parametrize("seed", [1, 7])
+def test_lockstep_trace_equals_the_core_trace(ros_context, tmp_path, robots, seed):
+    config = default_scenario_path() if robots == 4 else three_robot_config(tmp_path)
+    trace, summary = hunt(ros_context, config, seed, tmp_path)
+    expected = run(dataclasses.replace(load_scenario(config)), seed)
+    assert trace == expected.trace  # floats compared exactly, to the last bit
+    assert summary == expected.summary
