@@ -6,6 +6,7 @@ publishes them, latched, on ``/wolfhunt/roles``.
 
 from __future__ import annotations
 
+import sys
 from typing import Any
 
 from rclpy.node import Node
@@ -68,3 +69,7 @@ class CoordinatorNode(Node):
 def main(args: list[str] | None = None) -> int:
     """Console entry point ``coordinator``."""
     return run_node(CoordinatorNode, args)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -8,6 +8,7 @@ virtual target under the role the coordinator assigned. It answers each state wi
 
 from __future__ import annotations
 
+import sys
 import time
 from typing import Any
 
@@ -128,3 +129,7 @@ class HunterNode(Node):
 def main(args: list[str] | None = None) -> int:
     """Console entry point ``hunter``."""
     return run_node(HunterNode, args)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

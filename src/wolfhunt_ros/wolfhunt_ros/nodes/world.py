@@ -19,6 +19,7 @@ state with ``finished`` set and ends its run.
 
 from __future__ import annotations
 
+import sys
 import time
 from collections import deque
 from typing import Any
@@ -113,7 +114,7 @@ class WorldNode(Node):
         self.trails = {name: deque(maxlen=self.values["trail_length"])
                        for name in (*names, "target")}
         self.started = False
-        self.created = time.monotonic()
+        self.created = self.started_at = time.monotonic()
         self.published_at = 0.0
 
         self.state_pub = self.create_publisher(WorldState, STATE_TOPIC, STREAM_QOS)
@@ -179,6 +180,7 @@ class WorldNode(Node):
                 if waited > self.values["start_timeout"]:
                     self.get_logger().warn("start timeout: starting with the hunters present")
                 self.started = True
+                self.started_at = now
                 for name in self.world.names:
                     self.last_answer[name] = now
                 if self.lockstep:
@@ -320,7 +322,10 @@ class WorldNode(Node):
         self._publish_state()
         outcome = (f"captured at iteration {self.world.iteration}" if capture.captured
                    else f"not captured after {self.world.iteration} iterations")
-        self.get_logger().info(f"hunt over: {outcome}")
+        elapsed = time.monotonic() - self.started_at
+        self.get_logger().info(
+            f"hunt over: {outcome}; {self.world.iteration} iterations in {elapsed:.2f} s "
+            f"({self.world.iteration / max(elapsed, 1e-9):.1f} iterations/s)")
 
     def _write_results(self, complete: bool) -> None:
         capture = self.capture or self.world.capture()
@@ -332,7 +337,7 @@ class WorldNode(Node):
 
     def destroy_node(self) -> None:
         """Write the results as incomplete if the hunt is stopped before it ends."""
-        if not self.finished and self.started:
+        if not self.finished:
             self.get_logger().warn("stopped before the hunt ended: results marked incomplete")
             self._write_results(complete=False)
         super().destroy_node()
@@ -341,3 +346,7 @@ class WorldNode(Node):
 def main(args: list[str] | None = None) -> int:
     """Console entry point ``world``."""
     return run_node(WorldNode, args)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,98 @@
+"""``scripts/run_demo.sh`` as a user runs it: separate processes, its own domain."""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import signal
+import subprocess
+import time
+from pathlib import Path
+
+import pytest
+
+from ros_testing import reserved_domain_id
+from wolfhunt_ros.core.config import default_scenario_path, load_scenario
+from wolfhunt_ros.core.engine import run
+from wolfhunt_ros.core.io import read_jsonl
+
+REPO = Path(__file__).resolve().parents[2]
+DEMO = REPO / "scripts" / "run_demo.sh"
+#: Bounded waits, generous for a loaded 2-core machine.
+RUN_TIMEOUT_SEC = 300
+
+
+def processes_mentioning(text: str) -> list[str]:
+    """Command lines of live processes whose arguments contain ``text``."""
+    found = []
+    for entry in Path("/proc").iterdir():
+        if not entry.name.isdigit():
+            continue
+        try:
+            cmdline = (entry / "cmdline").read_bytes().replace(b"\0", b" ").decode()
+        except OSError:
+            continue
+        if text in cmdline and entry.name != str(os.getpid()):
+            found.append(cmdline)
+    return found
+
+
+def demo_env(domain_id: int) -> dict[str, str]:
+    return {**os.environ, "ROS_DOMAIN_ID": str(domain_id)}
+
+
+@pytest.fixture
+def config(tmp_path):
+    """The paper's scenario, copied so that every child's command line names tmp_path."""
+    path = tmp_path / "paper.yaml"
+    shutil.copy(default_scenario_path(), path)
+    return path
+
+
+def test_demo_captures_reproduces_the_core_and_leaves_no_process(tmp_path, config):
+    out = tmp_path / "run"
+    with reserved_domain_id() as domain_id:
+        result = subprocess.run(
+            [str(DEMO), "--config", str(config), "--seed", "3", "--out", str(out),
+             "--timeout", str(RUN_TIMEOUT_SEC)],
+            env=demo_env(domain_id), capture_output=True, text=True,
+            timeout=RUN_TIMEOUT_SEC + 60)
+        leftovers = processes_mentioning(str(tmp_path))
+    assert result.returncode == 0, result.stdout + result.stderr
+    assert "captured at iteration" in result.stdout
+    summary = json.loads((out / "summary.json").read_text())
+    expected = run(load_scenario(config), 3)
+    assert summary == expected.summary
+    assert read_jsonl(out / "trace.jsonl") == expected.trace
+    assert leftovers == []
+
+
+def test_interrupted_demo_stops_everything_and_marks_results_incomplete(tmp_path, config):
+    # A hunt that cannot end by itself: capture needs more robots than there are in range.
+    text = config.read_text() + "capture: {radius: 0.01}\nmax_iterations: 100000\n"
+    config.write_text(text.replace("max_iterations: 200\n", ""))
+    out = tmp_path / "run"
+    with reserved_domain_id() as domain_id:
+        demo = subprocess.Popen(
+            [str(DEMO), "--config", str(config), "--out", str(out)],
+            env=demo_env(domain_id), stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+            text=True)
+        try:
+            world_log = out / "logs" / "world.log"
+            deadline = time.monotonic() + RUN_TIMEOUT_SEC
+            while time.monotonic() < deadline and (
+                    not world_log.is_file() or "world ready" not in world_log.read_text()):
+                time.sleep(0.1)
+            assert "world ready" in world_log.read_text(), "the world never started"
+            demo.send_signal(signal.SIGINT)
+            output, _ = demo.communicate(timeout=RUN_TIMEOUT_SEC)
+        finally:
+            if demo.poll() is None:
+                demo.kill()
+        leftovers = processes_mentioning(str(tmp_path))
+    assert demo.returncode == 1, output
+    assert leftovers == []
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["complete"] is False
+    assert "marked incomplete" in output
