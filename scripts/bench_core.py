@@ -41,7 +41,8 @@ def iteration_cost(n_robots: int, n_obstacles: int, iterations: int) -> float:
         for _ in range(scenario.steps_per_iteration):
             world.apply_velocities(apf_velocity(
                 world.positions, targets, indices, world.positions, world.obstacles,
-                scenario.apf, scenario.robot.radius, scenario.robot.max_speed))
+                scenario.apf, scenario.robot.radius, scenario.robot.max_speed,
+                scenario.control_period))
         world.end_iteration()
         samples.append(time.perf_counter() - start)
     return statistics.median(samples)

@@ -12,6 +12,7 @@ from hypothesis import strategies as st
 from wolfhunt_ros.core.apf import (
     apf_velocity,
     attractive_force,
+    clearance_speed_limit,
     repulsion_magnitude,
     repulsive_force,
     saturate,
@@ -90,10 +91,10 @@ def test_each_row_is_computed_as_if_alone(rows):
     targets = np.array([r[2:] for r in rows])
     obstacles = obstacle_array(scenario.obstacles)
     together = apf_velocity(positions, targets, np.arange(len(rows)), positions, obstacles,
-                            scenario.apf, 0.2, 2.0)
+                            scenario.apf, 0.2, 2.0, 0.1)
     for i in range(len(rows)):
         alone = apf_velocity(positions[i:i + 1], targets[i:i + 1], np.array([i]), positions,
-                             obstacles, scenario.apf, 0.2, 2.0)
+                             obstacles, scenario.apf, 0.2, 2.0, 0.1)
         assert alone.tobytes() == together[i:i + 1].tobytes()
 
 
@@ -127,7 +128,8 @@ def test_a_robot_never_ends_a_control_step_inside_an_obstacle(starts, vx, vy):
     targets = np.tile([vx, vy], (positions.shape[0], 1))
     for _ in range(30):
         v = apf_velocity(positions, targets, np.arange(len(positions)), positions, obstacles,
-                         scenario.apf, radius, scenario.robot.max_speed)
+                         scenario.apf, radius, scenario.robot.max_speed,
+                         scenario.control_period)
         positions = integrate(positions, v, scenario.control_period, scenario.workspace,
                               radius)
         centre_distance = np.sqrt(((positions[:, None, :] - obstacles[None, :, :2]) ** 2)
@@ -140,3 +142,25 @@ def test_coincident_robots_are_pushed_apart():
     robots = arr([5.0, 5.0], [5.0, 5.0])
     force = repulsive_force(robots, np.array([0, 1]), robots, np.zeros((0, 3)), params, 0.2)
     assert force[0, 0] < 0.0 < force[1, 0]
+
+
+def test_clearance_speed_limit_caps_a_step_at_half_the_clearance():
+    # Robot body 0.1 from an obstacle's surface, dt 0.1, fraction 0.5: 0.5 * 0.1 / 0.1.
+    positions = arr([0.0, 1.3], [0.0, 9.0], [0.0, 0.9])
+    cap = clearance_speed_limit(positions, arr([0.0, 0.0, 1.0]), 0.2, 2.0, 0.5, 0.1)
+    assert cap[0] == pytest.approx(0.5)
+    assert cap[1] == 2.0  # far away: v_max
+    assert cap[2] == 2.0  # in contact: not capped, the repulsion pushes it out
+
+
+def test_squeezed_between_two_obstacles_a_robot_does_not_overshoot():
+    """Found by the property test below: repulsions cancel between (8, 12) and (8, 14)."""
+    scenario = load_scenario_paper()
+    obstacles = obstacle_array(scenario.obstacles)
+    positions = arr([8.0, 13.0])
+    for _ in range(30):
+        v = apf_velocity(positions, arr([0.0, 0.0]), np.array([0]), positions, obstacles,
+                         scenario.apf, 0.2, 2.0, 0.1)
+        positions = integrate(positions, v, 0.1, scenario.workspace, 0.2)
+        gaps = np.sqrt(((positions[0] - obstacles[:, :2]) ** 2).sum(axis=1)) - obstacles[:, 2]
+        assert (gaps > 0.2).all()

@@ -18,11 +18,11 @@ from wolfhunt_ros.graph import build_graph
 HUNT_TIMEOUT_SEC = 300.0
 
 
-def hunt(context, config, seed, tmp_path, **world_params):
+def hunt(context, config, seed, tmp_path, robots=None, **world_params):
     trace, summary = tmp_path / "trace.jsonl", tmp_path / "summary.json"
     graph = build_graph(context, str(config), seed,
                         {"trace_path": str(trace), "summary_path": str(summary),
-                         **world_params})
+                         **world_params}, robots=robots)
     executor = SingleThreadedExecutor(context=context)
     try:
         graph.add_to(executor)
@@ -58,3 +58,14 @@ def test_lockstep_trace_equals_the_core_trace(ros_context, tmp_path, robots, see
     expected = run(dataclasses.replace(load_scenario(config)), seed)
     assert trace == expected.trace  # floats compared exactly, to the last bit
     assert summary == expected.summary
+
+
+def test_realtime_runs_at_the_control_rate_and_a_silent_robot_stops(ros_context, tmp_path):
+    # Hunters for three of the four robots; robot_4 never gets a command and must not move.
+    trace, summary = hunt(ros_context, default_scenario_path(), 0, tmp_path,
+                          robots=["robot_1", "robot_2", "robot_3"], mode="realtime",
+                          max_iterations=3, start_timeout=1.0)
+    assert summary["complete"] and summary["iterations"] <= 3
+    assert len(trace) == summary["iterations"] + 1
+    assert summary["path_length"]["robot_4"] == 0.0
+    assert all(summary["path_length"][f"robot_{i}"] > 0.0 for i in (1, 2, 3))

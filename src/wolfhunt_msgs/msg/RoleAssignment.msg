@@ -8,8 +8,8 @@ uint8 ANTAGONIST=2  # a robot that searches its own sector instead of following
 # Behaviours (values of `behaviour`).
 uint8 BEHAVIOUR_CHASING=0    # leader: steps toward the prey
 uint8 BEHAVIOUR_SUMMONING=1  # follower: moves toward the leader when summoned (eq. 6)
-uint8 BEHAVIOUR_PREYING=2    # follower: moves toward its place around the prey (eq. 7)
-uint8 BEHAVIOUR_SEARCHING=3  # antagonist: sector search around the prey (eqs. 1-4)
+uint8 BEHAVIOUR_PREYING=2    # follower: closes in around the leader (eq. 7)
+uint8 BEHAVIOUR_SEARCHING=3  # antagonist: sector search toward the leader's bearing (eqs. 1-4)
 
 string robot                # name of the robot this assignment is for, e.g. "robot_1"
 uint8 role                  # one of the role constants above

@@ -88,12 +88,31 @@ def repulsive_force(
     return force
 
 
-def saturate(velocity: Array, max_speed: float) -> Array:
-    """Velocity saturation: scale each row down to ``max_speed`` when faster."""
+def saturate(velocity: Array, max_speed: float | Array) -> Array:
+    """Velocity saturation: scale each row down to its ``max_speed`` when faster."""
     speed = np.sqrt(velocity[:, 0] * velocity[:, 0] + velocity[:, 1] * velocity[:, 1])
     scale = np.where(speed > max_speed, max_speed / np.where(speed > 0.0, speed, 1.0), 1.0)
     result: Array = velocity * scale[:, None]
     return result
+
+
+def clearance_speed_limit(positions: Array, obstacles: Array, robot_radius: float,
+                          max_speed: float, fraction: float, dt: float) -> Array:
+    """Per-row speed cap so that one step covers at most ``fraction`` of the clearance.
+
+    The clearance is the distance from the robot's body to the nearest obstacle surface;
+    with the cap it shrinks by at most ``fraction`` per step and so never reaches zero. A
+    robot already in contact is not capped (its repulsion pushes it out). Beyond the paper.
+    """
+    clearance = np.full(positions.shape[0], np.inf)
+    for j in range(obstacles.shape[0]):
+        dx = positions[:, 0] - obstacles[j, 0]
+        dy = positions[:, 1] - obstacles[j, 1]
+        clearance = np.minimum(clearance, np.sqrt(dx * dx + dy * dy) - obstacles[j, 2]
+                               - robot_radius)
+    cap: Array = np.where(clearance > 0.0,
+                          np.minimum(max_speed, fraction * clearance / dt), max_speed)
+    return cap
 
 
 def apf_velocity(
@@ -105,13 +124,17 @@ def apf_velocity(
     params: ApfParams,
     robot_radius: float,
     max_speed: float,
+    dt: float,
 ) -> Array:
     """The commanded velocity: total force ``F = F_att + F_rep`` saturated at ``v_max``.
 
     A holonomic robot follows the force as a velocity (the paper's method is
-    "independent of dynamic constraints of the robot model").
+    "independent of dynamic constraints of the robot model"). The saturation is tightened
+    near obstacles by :func:`clearance_speed_limit` for a control step of ``dt`` seconds.
     """
     force = attractive_force(positions, virtual_targets, params.attraction)
     force += repulsive_force(positions, self_indices, robot_positions, obstacles, params,
                              robot_radius)
-    return saturate(force, max_speed)
+    limit = clearance_speed_limit(positions, obstacles, robot_radius, max_speed,
+                                  params.clearance_step, dt)
+    return saturate(force, limit)

@@ -167,8 +167,9 @@ class ApfParams:
         unit="units^3/s",
         bound=POSITIVE,
         description="repulsion gain for obstacles and other robots (eqs. 13-16, 19)",
-        why="repulsion exceeds the largest attraction (ξ times the workspace diagonal) "
-        "at about 0.1 unit of clearance, more than one control step at top speed",
+        why="below about 0.21 units of clearance the repulsion exceeds the largest "
+        "possible attraction (ξ x the workspace diagonal = 42), a little more than one "
+        "control step at top speed (0.2)",
     )
     obstacle_influence: float = param(
         1.0,
@@ -178,6 +179,15 @@ class ApfParams:
         description="influence distance of an obstacle's repulsion, measured from the "
         "robot's body to the obstacle's surface",
         why="larger than the narrowest gap between the paper's obstacles (0.6)",
+    )
+    clearance_step: float = param(
+        0.5,
+        unit="-",
+        bound=Bound(0.0, 1.0, low_open=True, high_open=True),
+        description="a control step covers at most this fraction of the robot's clearance "
+        "to the nearest obstacle (a guard, beyond the paper, against overshooting into an "
+        "obstacle where two repulsions cancel)",
+        why="the clearance can then shrink by at most half per step: it stays positive",
     )
     robot_influence: float = param(
         0.8,

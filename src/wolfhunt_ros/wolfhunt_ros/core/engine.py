@@ -124,6 +124,6 @@ def run(scenario: Scenario, seed: int | None = None) -> RunResult:
         for _ in range(scenario.steps_per_iteration):
             velocities = apf_velocity(world.positions, targets, self_indices, world.positions,
                                       obstacles, scenario.apf, scenario.robot.radius,
-                                      scenario.robot.max_speed)
+                                      scenario.robot.max_speed, scenario.control_period)
             world.apply_velocities(velocities)
         world.end_iteration()

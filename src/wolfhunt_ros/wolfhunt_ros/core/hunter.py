@@ -64,5 +64,6 @@ class HunterBrain:
             vt = np.array([self.decision.virtual_target], dtype=np.float64)
         scenario = self.scenario
         v = apf_velocity(own, vt, self._self_index, positions, self._obstacles, scenario.apf,
-                         scenario.robot.radius, scenario.robot.max_speed)
+                         scenario.robot.radius, scenario.robot.max_speed,
+                         scenario.control_period)
         return (float(v[0, 0]), float(v[0, 1]))
