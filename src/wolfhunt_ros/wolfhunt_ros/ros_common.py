@@ -17,6 +17,7 @@ from rcl_interfaces.msg import (
     ParameterType,
     SetParametersResult,
 )
+from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -133,7 +134,11 @@ def declare_parameters(node: Node, defs: Sequence[ParamDef]) -> dict[str, Any]:
     by_name = {d.name: d for d in defs}
     values: dict[str, Any] = {}
     for d in defs:
-        value = node.declare_parameter(d.name, d.default, d.descriptor()).value
+        try:
+            value = node.declare_parameter(d.name, d.default, d.descriptor()).value
+        except (InvalidParameterTypeException, InvalidParameterValueException) as exc:
+            # rclpy's own check of the descriptor's type and range
+            raise ParameterError(f"{d.name}: {exc}") from None
         problem = d.problem(value)
         if problem is not None:
             raise ParameterError(problem)

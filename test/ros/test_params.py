@@ -1,0 +1,36 @@
+"""Node parameters: out-of-range values are refused with a reason, at start and at run time."""
+
+from __future__ import annotations
+
+import pytest
+from rclpy.parameter import Parameter
+
+from wolfhunt_ros.nodes.hunter import HunterNode
+from wolfhunt_ros.nodes.world import WorldNode
+from wolfhunt_ros.ros_common import ParameterError
+
+
+def test_run_time_change_out_of_range_is_refused_and_the_old_value_kept(ros_context):
+    world = WorldNode(context=ros_context)
+    try:
+        result = world.set_parameters([Parameter("hunter_timeout", value=-1.0)])[0]
+        assert not result.successful
+        assert "hunter_timeout" in result.reason and "range" in result.reason
+        assert world.get_parameter("hunter_timeout").value == 5.0
+        assert world.set_parameters([Parameter("hunter_timeout", value=2.5)])[0].successful
+        assert world.get_parameter("hunter_timeout").value == 2.5
+        read_only = world.set_parameters([Parameter("mode", value="realtime")])[0]
+        assert not read_only.successful
+    finally:
+        world.destroy_node()
+
+
+@pytest.mark.parametrize(("node", "params", "words"), [
+    (WorldNode, [Parameter("mode", value="fast")], "mode must be one of lockstep, realtime"),
+    (WorldNode, [Parameter("seed", value=-5)], "seed: .*out of range"),
+    (WorldNode, [Parameter("hunter_timeout", value="soon")], "hunter_timeout"),
+    (HunterNode, [Parameter("robot", value="robot_9")], "'robot_9' is not a robot"),
+])
+def test_bad_start_up_value_is_refused_with_a_reason(ros_context, node, params, words):
+    with pytest.raises(ParameterError, match=words):
+        node(context=ros_context, parameter_overrides=params)
