@@ -74,6 +74,8 @@ CASES = [
      "robots", "cannot make a capture"),
     (("seed",), 1.5, "seed", "expected an integer"),
     (("seed",), True, "seed", "expected an integer"),
+    (("seed",), 10**300, "seed", "too large"),
+    (("seed",), 2**62 + 1, "seed", "out of range"),
     (("max_iterations",), 0, "max_iterations", "out of range"),
     (("wsa",), {"antagonism": 0.5}, "wsa.antagonism", "out of range"),
     (("wsa",), {"antagonism": 2.5}, "wsa.antagonism", "out of range for N = 4"),

@@ -119,3 +119,13 @@ def test_cli_max_iterations_override(tmp_path):
     summary = tmp_path / "s.json"
     assert sim_cli.main(["--max-iterations", "2", "--summary", str(summary)]) == 0
     assert json.loads(summary.read_text())["iterations"] <= 2
+
+
+def test_cli_runs_a_scenario_without_obstacles(tmp_path, capsys):
+    config = tmp_path / "open.yaml"
+    config.write_text(default_scenario_path().read_text().split("obstacles:")[0]
+                      + "obstacles: []\n")
+    summary = tmp_path / "s.json"
+    assert sim_cli.main(["--config", str(config), "--summary", str(summary)]) == 0
+    assert json.loads(summary.read_text())["min_obstacle_clearance"] is None
+    assert "min obstacle clearance n/a" in capsys.readouterr().out

@@ -96,3 +96,11 @@ def test_interrupted_demo_stops_everything_and_marks_results_incomplete(tmp_path
     summary = json.loads((out / "summary.json").read_text())
     assert summary["complete"] is False
     assert "marked incomplete" in output
+
+
+def test_demo_refuses_a_run_folder_that_holds_a_run(tmp_path):
+    (tmp_path / "summary.json").write_text("{}")
+    result = subprocess.run([str(DEMO), "--out", str(tmp_path)], capture_output=True,
+                            text=True, timeout=RUN_TIMEOUT_SEC)
+    assert result.returncode == 2
+    assert "--out" in result.stderr and "not empty" in result.stderr

@@ -9,10 +9,9 @@ from __future__ import annotations
 import dataclasses
 
 from .core.config import PARAM_SECTIONS, Bound
-from .nodes.coordinator import COMMON_PARAMS
 from .nodes.hunter import HUNTER_PARAMS
 from .nodes.world import WORLD_PARAMS
-from .ros_common import ParamDef
+from .ros_common import COMMON_PARAMS, ParamDef
 
 
 def _range(bound: Bound | None, choices: tuple[str, ...] | None) -> str:

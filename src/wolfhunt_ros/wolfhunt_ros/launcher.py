@@ -13,7 +13,6 @@ interrupted), 2 bad input.
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import json
 import os
 import resource
@@ -26,7 +25,7 @@ from datetime import UTC, datetime
 from pathlib import Path
 from types import FrameType
 
-from .core.config import ConfigError, default_scenario_path, load_scenario
+from .core.config import ConfigError, default_scenario_path, load_scenario, with_overrides
 from .sim_cli import result_line
 
 EXIT_INCOMPLETE = 1
@@ -120,27 +119,26 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = _parser().parse_args(argv)
     try:
         config = Path(args.config).resolve() if args.config else default_scenario_path()
-        scenario = load_scenario(config)
-        if args.seed is not None:
-            if args.seed < 0:
-                raise ConfigError("--seed", f"{args.seed} is negative", "an integer >= 0")
-            scenario = dataclasses.replace(scenario, seed=args.seed)
-        if args.max_iterations is not None and args.max_iterations < 1:
-            raise ConfigError("--max-iterations", f"{args.max_iterations} is below 1",
-                              "an integer >= 1")
+        scenario = with_overrides(load_scenario(config), args.seed, args.max_iterations)
         if not args.timeout > 0:
             raise ConfigError("--timeout", f"{args.timeout} is not positive", "seconds > 0")
+        out = Path(args.out).resolve() if args.out else _default_out(scenario.seed)
+        if out.exists() and any(out.iterdir()):
+            raise ConfigError("--out", f"{out} is not empty (it holds an earlier run?)",
+                              "a new or empty folder")
+        logs = out / "logs"
+        try:
+            logs.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise ConfigError("--out", f"{out} cannot be created ({exc.strerror})",
+                              "a writable folder") from None
     except ConfigError as exc:
         print(f"run_demo: error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
-    out = Path(args.out).resolve() if args.out else _default_out(scenario.seed)
-    logs = out / "logs"
-    logs.mkdir(parents=True, exist_ok=True)
     summary_path, trace_path = out / "summary.json", out / "trace.jsonl"
     env = {**DEFAULT_ENV, **os.environ, "ROS_LOG_DIR": str(logs / "ros")}
     common = ["-p", f"config:={config}", "-p", f"seed:={scenario.seed}"]
-    if args.max_iterations:
-        common += ["-p", f"max_iterations:={args.max_iterations}"]
+    common += ["-p", f"max_iterations:={scenario.max_iterations}"]
     supervisor = Supervisor(logs, env)
 
     def on_signal(signum: int, frame: FrameType | None) -> None:

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import dataclasses
 import math
 import sys
 from collections.abc import Callable, Sequence
@@ -23,7 +22,13 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
-from .core.config import ConfigError, Scenario, default_scenario_path, load_scenario
+from .core.config import (
+    ConfigError,
+    Scenario,
+    default_scenario_path,
+    load_scenario,
+    with_overrides,
+)
 
 STATE_TOPIC = "/wolfhunt/state"
 ROLES_TOPIC = "/wolfhunt/roles"
@@ -160,12 +165,9 @@ def declare_parameters(node: Node, defs: Sequence[ParamDef]) -> dict[str, Any]:
 
 def scenario_from_params(values: dict[str, Any]) -> Scenario:
     """The scenario the ``config``, ``seed`` and ``max_iterations`` parameters name."""
-    scenario = load_scenario(values["config"] or default_scenario_path())
-    if values["seed"] >= 0:
-        scenario = dataclasses.replace(scenario, seed=values["seed"])
-    if values["max_iterations"] > 0:
-        scenario = dataclasses.replace(scenario, max_iterations=values["max_iterations"])
-    return scenario
+    return with_overrides(load_scenario(values["config"] or default_scenario_path()),
+                          values["seed"] if values["seed"] >= 0 else None,
+                          values["max_iterations"] or None, ("seed", "max_iterations"))
 
 
 def run_node(factory: Callable[[], Node], args: Sequence[str] | None = None) -> int:

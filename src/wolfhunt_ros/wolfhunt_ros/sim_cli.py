@@ -3,11 +3,10 @@
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import sys
 from collections.abc import Sequence
 
-from .core.config import MAX_ITERATIONS_BOUND, ConfigError, default_scenario_path, load_scenario
+from .core.config import ConfigError, default_scenario_path, load_scenario, with_overrides
 from .core.engine import run
 from .core.io import write_json, write_jsonl
 
@@ -34,6 +33,10 @@ def _parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _number(value: object) -> str:
+    return f"{value:.3f}" if isinstance(value, float) else "n/a"
+
+
 def result_line(summary: dict[str, object]) -> str:
     """The one-line result printed at the end of a run."""
     if summary["captured"]:
@@ -44,23 +47,15 @@ def result_line(summary: dict[str, object]) -> str:
     else:
         outcome = f"not captured after {summary['iterations']} iterations"
     return (f"seed {summary['seed']}: {outcome}; collisions {summary['collisions']}, "
-            f"min obstacle clearance {summary['min_obstacle_clearance']:.3f}")
+            f"min obstacle clearance {_number(summary['min_obstacle_clearance'])}")
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point; returns the exit code (0 run completed, 2 bad input)."""
     args = _parser().parse_args(argv)
     try:
-        scenario = load_scenario(args.config or default_scenario_path())
-        if args.seed is not None:
-            if args.seed < 0:
-                raise ConfigError("--seed", f"{args.seed} is negative", "an integer >= 0")
-            scenario = dataclasses.replace(scenario, seed=args.seed)
-        if args.max_iterations is not None:
-            if not MAX_ITERATIONS_BOUND.contains(args.max_iterations):
-                raise ConfigError("--max-iterations", f"{args.max_iterations} is out of range",
-                                  f"an integer in {MAX_ITERATIONS_BOUND.describe()}")
-            scenario = dataclasses.replace(scenario, max_iterations=args.max_iterations)
+        scenario = with_overrides(load_scenario(args.config or default_scenario_path()),
+                                  args.seed, args.max_iterations)
     except ConfigError as exc:
         print(f"wolfhunt-sim: error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT

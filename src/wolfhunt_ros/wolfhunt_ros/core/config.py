@@ -352,6 +352,7 @@ PARAM_SECTIONS: dict[str, type] = {
 }
 TOP_LEVEL_KEYS = ("workspace", "target", "robots", "obstacles", "seed", "max_iterations")
 MAX_ITERATIONS_BOUND = Bound(1.0, 1_000_000.0)
+SEED_BOUND = Bound(0.0, float(2**62))
 NAME_ALLOWED = "a non-empty ROS name: a letter, then letters, digits or '_'"
 
 
@@ -362,9 +363,11 @@ def _number(value: Any, path: str, bound: Bound | None = None, integer: bool = F
         raise ConfigError(path, f"expected {kind}, got {value!r}", allowed)
     if integer and not (isinstance(value, int) or float(value).is_integer()):
         raise ConfigError(path, f"expected {kind}, got {value!r}", allowed)
+    if isinstance(value, int) and abs(value) > 2**63:
+        raise ConfigError(path, "the value is too large", allowed)
     if not math.isfinite(value):
         raise ConfigError(path, f"{value!r} is not finite", allowed)
-    if bound is not None and not bound.contains(float(value)):
+    if bound is not None and not bound.contains(value):
         raise ConfigError(path, f"{value!r} is out of range", allowed)
     return int(value) if integer else float(value)
 
@@ -495,7 +498,7 @@ def scenario_from_dict(data: Any) -> Scenario:
                                   "robots at least 2 x robot.radius apart")
         robots.append(RobotSpec(name, start))
 
-    seed = _number(data.get("seed", 0), "seed", Bound(0.0, 2.0**63 - 1), integer=True)
+    seed = _number(data.get("seed", 0), "seed", SEED_BOUND, integer=True)
     max_iterations = _number(data.get("max_iterations", 200), "max_iterations",
                              MAX_ITERATIONS_BOUND, integer=True)
     sections = {name: _section(cls, data.get(name, {}), name)
@@ -529,6 +532,18 @@ def _check_cross_fields(scenario: Scenario) -> None:
                           f"decision_period x control_rate = {steps:g} is not a whole "
                           "number of control steps",
                           "values whose product is a positive integer")
+
+
+def with_overrides(scenario: Scenario, seed: int | None, max_iterations: int | None,
+                   names: tuple[str, str] = ("--seed", "--max-iterations")) -> Scenario:
+    """The scenario with a command line's seed and iteration limit (``None``: keep)."""
+    if seed is not None:
+        scenario = dataclasses.replace(scenario, seed=_number(seed, names[0], SEED_BOUND,
+                                                              integer=True))
+    if max_iterations is not None:
+        scenario = dataclasses.replace(scenario, max_iterations=_number(
+            max_iterations, names[1], MAX_ITERATIONS_BOUND, integer=True))
+    return scenario
 
 
 def load_scenario(path: str | Path) -> Scenario:
