@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import sys
 from collections.abc import Sequence
+from typing import NoReturn
 
 from .core.config import ConfigError, default_scenario_path, load_scenario, with_overrides
 from .core.engine import run
@@ -14,7 +15,7 @@ EXIT_BAD_INPUT = 2
 
 
 class _Parser(argparse.ArgumentParser):
-    def error(self, message: str) -> None:  # noqa: D102 - argparse's own contract
+    def error(self, message: str) -> NoReturn:  # noqa: D102 - argparse's own contract
         self.print_usage(sys.stderr)
         self.exit(EXIT_BAD_INPUT, f"{self.prog}: error: {message}\n")
 

@@ -42,7 +42,9 @@ class DecisionStream:
             self._next_iteration = 0
         if iteration > self._next_iteration:
             skipped = (iteration - self._next_iteration) * DRAWS_PER_DECISION
-            self._generator.bit_generator.advance(skipped)
+            bit_generator = self._generator.bit_generator
+            assert isinstance(bit_generator, np.random.PCG64)
+            bit_generator.advance(skipped)
         first, second = self._generator.random(DRAWS_PER_DECISION).tolist()
         self._next_iteration = iteration + 1
         return first, second
