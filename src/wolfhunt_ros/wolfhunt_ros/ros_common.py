@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import math
 import sys
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -98,21 +97,13 @@ class ParamDef:
         return descriptor
 
     def problem(self, value: Any) -> str | None:
-        """Why ``value`` is refused, or ``None`` when it is allowed."""
-        expected = type(self.default)
-        if expected is float and isinstance(value, int) and not isinstance(value, bool):
-            value = float(value)
-        if not isinstance(value, expected) or (expected is int and isinstance(value, bool)):
-            return (f"{self.name} must be a {expected.__name__}, got "
-                    f"{type(value).__name__} {value!r}")
-        if isinstance(value, float) and not math.isfinite(value):
-            return f"{self.name} must be finite, got {value!r}"
+        """Why ``value`` is refused, or ``None`` when it is allowed.
+
+        rclpy itself refuses a wrong type and (through the descriptor's range) a number
+        out of range, NaN or infinity; what is left to check here is a string's choices.
+        """
         if self.choices and value not in self.choices:
             return f"{self.name} must be one of {', '.join(self.choices)}, got {value!r}"
-        if self.low is not None and value < self.low:
-            return f"{self.name} must be >= {self.low:g}, got {value!r}"
-        if self.high is not None and value > self.high:
-            return f"{self.name} must be <= {self.high:g}, got {value!r}"
         return None
 
 
@@ -147,7 +138,7 @@ def declare_parameters(node: Node, defs: Sequence[ParamDef]) -> dict[str, Any]:
         problem = d.problem(value)
         if problem is not None:
             raise ParameterError(problem)
-        values[d.name] = float(value) if isinstance(d.default, float) else value
+        values[d.name] = value
 
     def on_set(params: list[Parameter]) -> SetParametersResult:
         for p in params:

@@ -255,7 +255,8 @@ class WorldNode(Node):
             world.move_target(self.target_cmd[:2])
         if world.step % self.scenario.steps_per_iteration == 0:
             world.end_iteration(random_prey=not self.teleop)
-        self.answers = {} if self.lockstep else self.answers
+        if self.lockstep:
+            self.answers = {}  # the next step needs fresh answers
         self._publish_state()
 
     # -- outputs ------------------------------------------------------------------------
