@@ -12,11 +12,11 @@ from hypothesis import strategies as st
 
 from wolfhunt_ros import sim_cli
 from wolfhunt_ros.core.config import default_scenario_path, load_scenario
-from wolfhunt_ros.core.engine import run
+from wolfhunt_ros.core.engine import reported_decisions, run
 from wolfhunt_ros.core.hunter import HunterBrain
 from wolfhunt_ros.core.io import read_jsonl
 from wolfhunt_ros.core.rng import DecisionStream
-from wolfhunt_ros.core.wsa import RoleState
+from wolfhunt_ros.core.wsa import Behaviour, Decision, Role, RoleState
 
 SUMMARY_KEYS = {"captured", "capture_iteration", "capture_position", "iterations",
                 "min_obstacle_clearance", "min_robot_separation", "collisions",
@@ -129,3 +129,17 @@ def test_cli_runs_a_scenario_without_obstacles(tmp_path, capsys):
     assert sim_cli.main(["--config", str(config), "--summary", str(summary)]) == 0
     assert json.loads(summary.read_text())["min_obstacle_clearance"] is None
     assert "min obstacle clearance n/a" in capsys.readouterr().out
+
+
+def test_a_robot_that_reports_nothing_holds_in_its_last_role():
+    names = ["a", "b", "c"]
+    positions = np.array([[1.0, 2.0], [3.0, 4.0], [5.0, 6.0]])
+    previous = {"b": Decision(Role.LEADER, Behaviour.SEARCHING, (9.0, 9.0))}
+    reported = {"a": Decision(Role.ANTAGONIST, Behaviour.SUMMONING, (0.5, 0.5))}
+    decisions, roles = reported_decisions(names, positions, reported, previous)
+    assert decisions["a"] == reported["a"]
+    # b is silent: it holds where it stands, in its previous role; c never had one
+    assert decisions["b"] == Decision(Role.LEADER, Behaviour.SEARCHING, (3.0, 4.0))
+    assert decisions["c"] == Decision(Role.FOLLOWER, Behaviour.PREYING, (5.0, 6.0))
+    assert roles == RoleState("b", {"a": Role.ANTAGONIST, "b": Role.LEADER,
+                                    "c": Role.FOLLOWER})

@@ -14,7 +14,8 @@ from wolfhunt_ros.convert import StateSnapshot, world_state_msg
 from wolfhunt_ros.core.config import default_scenario_path, load_scenario
 from wolfhunt_ros.graph import build_graph
 from wolfhunt_ros.nodes.hunter import HunterNode
-from wolfhunt_ros.ros_common import LATCHED_QOS, ROLES_TOPIC, STATE_TOPIC, STREAM_QOS
+from wolfhunt_ros.ros_common import LATCHED_QOS, STREAM_QOS
+from wolfhunt_ros.topics import ROLES_TOPIC, STATE_TOPIC
 
 WAIT_SEC = 120.0
 

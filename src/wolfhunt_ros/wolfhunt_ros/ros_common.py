@@ -29,19 +29,6 @@ from .core.config import (
     with_overrides,
 )
 
-STATE_TOPIC = "/wolfhunt/state"
-ROLES_TOPIC = "/wolfhunt/roles"
-STATUS_TOPIC = "/wolfhunt/status"
-MARKERS_TOPIC = "/wolfhunt/markers"
-TARGET_POSE_TOPIC = "/target/pose"
-TARGET_CMD_TOPIC = "/target/cmd_vel"
-
-
-def robot_topic(robot: str, leaf: str) -> str:
-    """``/<robot>/<leaf>``, e.g. ``/robot_1/pose``."""
-    return f"/{robot}/{leaf}"
-
-
 # Every message of a lockstep run matters (the bag must hold them all): reliable, with a
 # queue longer than the handful of messages in flight in one step.
 STREAM_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100,

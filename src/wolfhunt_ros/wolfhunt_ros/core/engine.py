@@ -27,7 +27,7 @@ from .apf import Array, apf_velocity
 from .config import Scenario
 from .hunter import HunterBrain
 from .world import CaptureResult, World
-from .wsa import Decision, Point, RoleState, assign_roles
+from .wsa import Decision, Point, Role, RoleState, assign_roles
 
 TraceLine = dict[str, Any]
 
@@ -50,6 +50,25 @@ def trace_line(iteration: int, target: Point, names: Sequence[str], positions: A
         }
     return {"iteration": iteration, "target": _xy(target), "leader": roles.leader,
             "robots": robots}
+
+
+def reported_decisions(names: Sequence[str], positions: Array,
+                       reported: Mapping[str, Decision],
+                       previous: Mapping[str, Decision]) -> tuple[dict[str, Decision], RoleState]:
+    """The decisions and roles of one iteration as the robots reported them.
+
+    A robot that reported nothing (an inactive hunter) holds its position in its
+    ``previous`` role; the leader is the first robot that reports itself as one.
+    """
+    decisions = {}
+    for i, name in enumerate(names):
+        decision = reported.get(name)
+        if decision is None:
+            decision = Decision.hold(previous.get(name),
+                                     (float(positions[i, 0]), float(positions[i, 1])))
+        decisions[name] = decision
+    leader = next((n for n, d in decisions.items() if d.role is Role.LEADER), "")
+    return decisions, RoleState(leader, {n: d.role for n, d in decisions.items()})
 
 
 @dataclass

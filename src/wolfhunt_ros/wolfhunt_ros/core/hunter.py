@@ -12,7 +12,7 @@ from .apf import Array, apf_velocity
 from .config import Scenario
 from .rng import DecisionStream
 from .world import obstacle_array
-from .wsa import Behaviour, Decision, Point, Role, RoleState, decide
+from .wsa import Decision, Point, RoleState, decide
 
 
 class HunterBrain:
@@ -38,7 +38,7 @@ class HunterBrain:
         position = (float(positions[self.index, 0]), float(positions[self.index, 1]))
         role = roles.roles.get(self.name)
         if role is None:
-            self.decision = self.hold(position)
+            self.decision = Decision.hold(None, position)
             return self.decision
         leader_index = self.scenario.robot_names.index(roles.leader)
         leader = (float(positions[leader_index, 0]), float(positions[leader_index, 1]))
@@ -46,11 +46,6 @@ class HunterBrain:
                                self.scenario.wsa, self.scenario.workspace,
                                self.scenario.max_iterations)
         return self.decision
-
-    @staticmethod
-    def hold(position: Point) -> Decision:
-        """The safe decision without roles: follower, virtual target at its own position."""
-        return Decision(Role.FOLLOWER, Behaviour.PREYING, position)
 
     def velocity(self, positions: Array) -> tuple[float, float]:
         """The APF command for the current decision, given every robot's position.

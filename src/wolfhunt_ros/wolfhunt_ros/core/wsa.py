@@ -216,6 +216,13 @@ class Decision:
     behaviour: Behaviour
     virtual_target: Point
 
+    @staticmethod
+    def hold(previous: Decision | None, position: Point) -> Decision:
+        """Holding at ``position`` in the ``previous`` decision's role (none: a follower)."""
+        if previous is None:
+            return Decision(Role.FOLLOWER, Behaviour.PREYING, position)
+        return Decision(previous.role, previous.behaviour, position)
+
 
 def decide(
     role: Role,

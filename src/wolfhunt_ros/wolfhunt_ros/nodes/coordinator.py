@@ -19,12 +19,14 @@ from ..core.wsa import convergence_distance
 from ..ros_common import (
     COMMON_PARAMS,
     LATCHED_QOS,
-    ROLES_TOPIC,
-    STATE_TOPIC,
     STREAM_QOS,
     declare_parameters,
     run_node,
     scenario_from_params,
+)
+from ..topics import (
+    ROLES_TOPIC,
+    STATE_TOPIC,
 )
 
 

@@ -24,19 +24,21 @@ from ..convert import (
     twist_from_velocity,
 )
 from ..core.hunter import HunterBrain
-from ..core.wsa import RoleState
+from ..core.wsa import Decision, RoleState
 from ..ros_common import (
     COMMAND_QOS,
     COMMON_PARAMS,
     LATCHED_QOS,
-    ROLES_TOPIC,
-    STATE_TOPIC,
     STREAM_QOS,
     ParamDef,
     ParameterError,
     declare_parameters,
     run_node,
     scenario_from_params,
+)
+from ..topics import (
+    ROLES_TOPIC,
+    STATE_TOPIC,
 )
 
 HUNTER_PARAMS = (
@@ -113,7 +115,8 @@ class HunterNode(Node):
         if snapshot.decision or self.brain.decision is None:
             if self.roles is None:
                 position = snapshot.positions[self.brain.index]
-                self.brain.decision = self.brain.hold((float(position[0]), float(position[1])))
+                self.brain.decision = Decision.hold(
+                    None, (float(position[0]), float(position[1])))
             else:
                 self.brain.decide(snapshot.iteration, snapshot.positions, snapshot.target,
                                   self.roles)

@@ -42,27 +42,30 @@ from ..convert import (
     velocity_from_twist,
     world_state_msg,
 )
-from ..core.engine import TraceLine, summarize, trace_line
+from ..core.engine import TraceLine, reported_decisions, summarize, trace_line
 from ..core.io import write_json, write_jsonl
 from ..core.world import CaptureResult, World
-from ..core.wsa import Behaviour, Decision, Role, RoleState
+from ..core.wsa import Decision, RoleState
 from ..markers import scene_markers
 from ..ros_common import (
     CLOCK_QOS,
     COMMAND_QOS,
     COMMON_PARAMS,
     LATCHED_QOS,
+    STREAM_QOS,
+    ParamDef,
+    declare_parameters,
+    run_node,
+    scenario_from_params,
+)
+from ..topics import (
+    CLOCK_TOPIC,
     MARKERS_TOPIC,
     STATE_TOPIC,
     STATUS_TOPIC,
-    STREAM_QOS,
     TARGET_CMD_TOPIC,
     TARGET_POSE_TOPIC,
-    ParamDef,
-    declare_parameters,
     robot_topic,
-    run_node,
-    scenario_from_params,
 )
 
 WORLD_PARAMS = (
@@ -121,7 +124,7 @@ class WorldNode(Node):
         self.pose_pubs = [self.create_publisher(Pose, robot_topic(n, "pose"), STREAM_QOS)
                           for n in names]
         self.target_pub = self.create_publisher(Pose, TARGET_POSE_TOPIC, STREAM_QOS)
-        self.clock_pub = self.create_publisher(Clock, "/clock", CLOCK_QOS)
+        self.clock_pub = self.create_publisher(Clock, CLOCK_TOPIC, CLOCK_QOS)
         self.status_pub = self.create_publisher(HuntStatus, STATUS_TOPIC, LATCHED_QOS)
         self.marker_pub = self.create_publisher(MarkerArray, MARKERS_TOPIC, STREAM_QOS)
         for name in names:
@@ -225,18 +228,9 @@ class WorldNode(Node):
     def _record_decision(self) -> bool:
         """Trace the decision state; return whether the hunt ends in it."""
         world = self.world
-        for i, name in enumerate(world.names):
-            answer = self.answers.get(name)
-            if answer is not None:
-                self.decisions[name] = decision_from_command(answer)
-            else:  # no answer (inactive): the robot holds where it is, in its last role
-                position = (float(world.positions[i, 0]), float(world.positions[i, 1]))
-                previous = self.decisions.get(name)
-                self.decisions[name] = Decision(
-                    previous.role if previous else Role.FOLLOWER,
-                    previous.behaviour if previous else Behaviour.PREYING, position)
-        leader = next((n for n, d in self.decisions.items() if d.role is Role.LEADER), "")
-        self.roles = RoleState(leader, {n: d.role for n, d in self.decisions.items()})
+        reported = {n: decision_from_command(a) for n, a in self.answers.items()}
+        self.decisions, self.roles = reported_decisions(world.names, world.positions,
+                                                        reported, self.decisions)
         self.trace.append(trace_line(world.iteration, world.target, world.names,
                                      world.positions, self.roles, self.decisions))
         self.capture = world.capture()
