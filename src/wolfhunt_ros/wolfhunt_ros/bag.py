@@ -1,0 +1,223 @@
+"""rosbag2 bags of a hunt: writing raw messages, reading them back, the trace they hold.
+
+No rclpy here: bags are written and read with ``rosbags`` (MCAP storage, metadata version
+9, what ``ros2 bag`` of Jazzy writes), so a bag opens in ``ros2 bag info``/``play``,
+Foxglove and any rosbag2 reader. The ``wolfhunt_msgs`` types are registered from their
+``.msg`` files; every other type must be one of ROS 2 Jazzy's standard messages or have its
+``.msg`` file in a package on ``AMENT_PREFIX_PATH``.
+
+A bag is complete once :meth:`BagWriter.close` has written its ``metadata.yaml`` and the
+MCAP footer. A recorder killed before that (SIGKILL, power loss) leaves a bag without
+metadata; :func:`open_bag` refuses it with :class:`BagIncompleteError` instead of reading
+it as if it were whole.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Iterable, Iterator, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from rosbags.highlevel import AnyReader
+from rosbags.interfaces import Connection, Qos
+from rosbags.rosbag2 import StoragePlugin, Writer
+from rosbags.typesys import Stores, get_types_from_msg, get_typestore
+from rosbags.typesys.store import Typestore
+
+from .core.engine import TraceLine, reported_decisions, trace_line
+from .core.wsa import Behaviour, Decision, Role
+from .topics import STATE_TOPIC
+
+MSGS_PACKAGE = "wolfhunt_msgs"
+METADATA = "metadata.yaml"
+BAG_VERSION = 9
+
+
+class BagError(Exception):
+    """A bag cannot be written or read as asked."""
+
+
+class BagIncompleteError(BagError):
+    """A bag whose recorder never closed it: its last messages and its index are missing."""
+
+
+def _msg_file(msgtype: str) -> Path | None:
+    """The ``.msg`` file of ``pkg/msg/Name`` in a package on ``AMENT_PREFIX_PATH``."""
+    package, _, name = msgtype.split("/")
+    for prefix in os.environ.get("AMENT_PREFIX_PATH", "").split(os.pathsep):
+        candidate = Path(prefix) / "share" / package / "msg" / f"{name}.msg"
+        if prefix and candidate.is_file():
+            return candidate
+    return None
+
+
+def make_typestore() -> Typestore:
+    """ROS 2 Jazzy's standard types plus the ``wolfhunt_msgs`` types found on the system."""
+    store = get_typestore(Stores.ROS2_JAZZY)
+    sample = _msg_file(f"{MSGS_PACKAGE}/msg/WorldState")
+    if sample is not None:
+        types: dict[str, Any] = {}
+        for path in sorted(sample.parent.glob("*.msg")):
+            types.update(get_types_from_msg(path.read_text(encoding="utf-8"),
+                                            f"{MSGS_PACKAGE}/msg/{path.stem}"))
+        store.register(types)
+    return store
+
+
+def ensure_type(store: Typestore, msgtype: str) -> bool:
+    """Make ``msgtype`` known to ``store`` from its ``.msg`` file; tell whether it is known.
+
+    A type whose fields use types the store lacks is not registered.
+    """
+    if msgtype in store.fielddefs:
+        return True
+    path = _msg_file(msgtype)
+    if path is None:
+        return False
+    types = get_types_from_msg(path.read_text(encoding="utf-8"), msgtype)
+    try:
+        store.register(types)
+        store.generate_msgdef(msgtype)
+    except Exception:  # noqa: BLE001 - rosbags raises several types for unknown fields
+        store.fielddefs.pop(msgtype, None)
+        return False
+    return True
+
+
+class BagWriter:
+    """A rosbag2 bag (MCAP storage) being written from serialised (CDR) messages."""
+
+    def __init__(self, path: str | Path, store: Typestore | None = None) -> None:
+        self.path = Path(path)
+        if self.path.exists():
+            raise BagError(f"{self.path} exists already; a bag is always written to a new "
+                           "folder")
+        self.store = store if store is not None else make_typestore()
+        self._writer = Writer(self.path, version=BAG_VERSION,
+                              storage_plugin=StoragePlugin.MCAP)
+        self._writer.open()
+        self._connections: dict[str, Connection] = {}
+        self.counts: dict[str, int] = {}
+        self.closed = False
+
+    @property
+    def topics(self) -> dict[str, str]:
+        """Recorded topics and their types."""
+        return {topic: c.msgtype for topic, c in self._connections.items()}
+
+    def add_topic(self, topic: str, msgtype: str, qos: Sequence[Qos] = ()) -> bool:
+        """Add a topic of ``msgtype`` offered with ``qos``; false if its type is unknown."""
+        if topic in self._connections:
+            return True
+        if not ensure_type(self.store, msgtype):
+            return False
+        self._connections[topic] = self._writer.add_connection(
+            topic, msgtype, typestore=self.store, offered_qos_profiles=list(qos))
+        self.counts[topic] = 0
+        return True
+
+    def write(self, topic: str, timestamp_ns: int, data: bytes) -> None:
+        """Write one serialised message received at ``timestamp_ns``."""
+        self._writer.write(self._connections[topic], timestamp_ns, data)
+        self.counts[topic] += 1
+
+    def close(self) -> None:
+        """Write the MCAP index and footer and ``metadata.yaml``: the bag is complete."""
+        if not self.closed:
+            self._writer.close()
+            self.closed = True
+
+
+@dataclass(frozen=True)
+class BagMessage:
+    """One deserialised message of a bag."""
+
+    topic: str
+    msgtype: str
+    timestamp_ns: int
+    msg: Any
+
+
+def open_bag(path: str | Path) -> AnyReader:
+    """An open reader of the bag at ``path``.
+
+    :raises BagIncompleteError: the bag was never closed (its recorder was killed).
+    :raises BagError: ``path`` is not a rosbag2 bag.
+    """
+    path = Path(path)
+    if not path.is_dir():
+        raise BagError(f"{path} is not a bag folder")
+    if not (path / METADATA).is_file():
+        data = sorted(p.name for p in path.iterdir())
+        if any(name.endswith((".mcap", ".db3")) for name in data):
+            raise BagIncompleteError(
+                f"{path} is incomplete: it has no {METADATA}, so its recorder never closed "
+                "it (killed?); its last messages and its index are missing")
+        raise BagError(f"{path} is not a rosbag2 bag (no {METADATA}, no storage file)")
+    reader = AnyReader([path], default_typestore=make_typestore())
+    try:
+        reader.open()
+    except Exception as exc:  # noqa: BLE001 - rosbags' reader errors have no common base
+        raise BagError(f"{path} cannot be read: {exc}") from None
+    return reader
+
+
+def read_bag(path: str | Path, topics: Iterable[str] | None = None) -> Iterator[BagMessage]:
+    """Every message of the bag (of ``topics``, default all), in time order."""
+    reader = open_bag(path)
+    try:
+        wanted = set(topics) if topics is not None else None
+        connections = [c for c in reader.connections if wanted is None or c.topic in wanted]
+        for connection, timestamp, raw in reader.messages(connections=connections):
+            yield BagMessage(connection.topic, connection.msgtype, timestamp,
+                             reader.deserialize(raw, connection.msgtype))
+    finally:
+        reader.close()
+
+
+def bag_counts(path: str | Path) -> dict[str, int]:
+    """Messages per topic, as the bag's metadata states them."""
+    reader = open_bag(path)
+    try:
+        return {topic: info.msgcount for topic, info in reader.topics.items()}
+    finally:
+        reader.close()
+
+
+def _xy(point: Any) -> tuple[float, float]:
+    return (float(point.x), float(point.y))
+
+
+def trace_from_bag(path: str | Path) -> list[TraceLine]:
+    """The hunt's trace (as the world writes it) rebuilt from a lockstep run's bag.
+
+    Each decision state of ``/wolfhunt/state`` with the ``/<robot>/command`` answers to it
+    gives one trace line; a robot that did not answer (inactive) holds its position in its
+    last role, as the world records it.
+    """
+    states: dict[int, Any] = {}
+    commands: dict[tuple[str, int], Any] = {}
+    for m in read_bag(path):
+        if m.topic == STATE_TOPIC:
+            if m.msg.decision:
+                states.setdefault(m.msg.step, m.msg)
+        elif m.msgtype == f"{MSGS_PACKAGE}/msg/HunterCommand":
+            commands.setdefault((m.msg.robot, m.msg.step), m.msg)
+    if not states:
+        raise BagError(f"{path} holds no decision state on {STATE_TOPIC}")
+    trace: list[TraceLine] = []
+    decisions: dict[str, Decision] = {}
+    for step in sorted(states):
+        state = states[step]
+        names = list(state.robot_names)
+        positions = np.array([_xy(p.position) for p in state.robot_poses],
+                             dtype=np.float64).reshape(len(names), 2)
+        reported = {name: Decision(Role(c.role), Behaviour(c.behaviour), _xy(c.virtual_target))
+                    for name in names if (c := commands.get((name, step))) is not None}
+        decisions, roles = reported_decisions(names, positions, reported, decisions)
+        trace.append(trace_line(state.iteration, _xy(state.target_pose.position), names,
+                                positions, roles, decisions))
+    return trace
