@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import importlib
 import sys
+import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -15,11 +17,13 @@ from rcl_interfaces.msg import (
     ParameterType,
     SetParametersResult,
 )
+from rclpy.duration import Duration
 from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.topic_endpoint_info import TopicEndpointInfo
 
 from .core.config import (
     ConfigError,
@@ -28,6 +32,9 @@ from .core.config import (
     load_scenario,
     with_overrides,
 )
+
+#: Longest wait of a finishing node for its last messages to be acknowledged.
+FLUSH_SEC = 2.0
 
 # Every message of a lockstep run matters (the bag must hold them all): reliable, with a
 # queue longer than the handful of messages in flight in one step.
@@ -46,6 +53,28 @@ COMMAND_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
 CLOCK_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
                        reliability=ReliabilityPolicy.BEST_EFFORT,
                        durability=DurabilityPolicy.VOLATILE)
+
+
+def message_class(msgtype: str) -> Any:
+    """The Python class of ``pkg/msg/Name``; :class:`ImportError` if it is not installed."""
+    package, _, name = msgtype.split("/")
+    module = importlib.import_module(f"{package}.msg")
+    try:
+        return getattr(module, name)
+    except AttributeError:
+        raise ImportError(f"{package}.msg has no {name}") from None
+
+
+def adapted_qos(infos: Sequence[TopicEndpointInfo], depth: int) -> QoSProfile:
+    """A subscription QoS that every publisher in ``infos`` is compatible with."""
+    reliable = bool(infos) and all(
+        i.qos_profile.reliability == ReliabilityPolicy.RELIABLE for i in infos)
+    latched = bool(infos) and all(
+        i.qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL for i in infos)
+    return QoSProfile(
+        history=HistoryPolicy.KEEP_LAST, depth=depth,
+        reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT,
+        durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE)
 
 
 @dataclass(frozen=True)
@@ -148,6 +177,20 @@ def scenario_from_params(values: dict[str, Any]) -> Scenario:
                           values["max_iterations"] or None, ("seed", "max_iterations"))
 
 
+def flush_publishers(node: Node, timeout_sec: float = FLUSH_SEC) -> bool:
+    """Wait until every subscriber has acknowledged what ``node`` published (bounded).
+
+    A node that ends its run calls this before it goes, so that its last messages still
+    reach the world and the recorder. Tell whether all were acknowledged in time.
+    """
+    deadline = time.monotonic() + timeout_sec
+    acked = True
+    for publisher in node.publishers:
+        left = max(deadline - time.monotonic(), 0.0)
+        acked = publisher.wait_for_all_acked(Duration(nanoseconds=int(left * 1e9))) and acked
+    return acked
+
+
 def run_node(factory: Callable[[], Node], args: Sequence[str] | None = None) -> int:
     """The Jazzy ``main()``: init, spin until the node is done, shutdown or Ctrl-C.
 
@@ -165,6 +208,8 @@ def run_node(factory: Callable[[], Node], args: Sequence[str] | None = None) -> 
         executor.add_node(node)
         while rclpy.ok() and not getattr(node, "finished", False):
             executor.spin_once(timeout_sec=0.1)
+        if rclpy.ok():
+            flush_publishers(node)
         code = getattr(node, "exit_code", 0)
     except (ParameterError, ConfigError) as exc:
         print(f"error: {exc}", file=sys.stderr)

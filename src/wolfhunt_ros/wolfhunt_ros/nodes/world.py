@@ -25,9 +25,11 @@ from collections import deque
 from typing import Any
 
 import numpy as np
+import yaml
 from geometry_msgs.msg import Pose, Twist
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
+from std_msgs.msg import Bool, String
 from visualization_msgs.msg import MarkerArray
 
 from wolfhunt_msgs.msg import HunterCommand, HuntStatus, WorldState
@@ -42,6 +44,7 @@ from ..convert import (
     velocity_from_twist,
     world_state_msg,
 )
+from ..core.config import scenario_to_dict
 from ..core.engine import TraceLine, reported_decisions, summarize, trace_line
 from ..core.io import write_json, write_jsonl
 from ..core.world import CaptureResult, World
@@ -61,6 +64,8 @@ from ..ros_common import (
 from ..topics import (
     CLOCK_TOPIC,
     MARKERS_TOPIC,
+    RECORDER_READY_TOPIC,
+    SCENARIO_TOPIC,
     STATE_TOPIC,
     STATUS_TOPIC,
     TARGET_CMD_TOPIC,
@@ -89,6 +94,9 @@ WORLD_PARAMS = (
              read_only=False),
     ParamDef("trail_length", 500, "Positions kept in each marker trail.", low=1,
              high=100_000),
+    ParamDef("wait_for_recorder", False, "Also wait, before the first step, for a recorder "
+             "to announce on /wolfhunt/recorder/ready that it hears every topic (the "
+             "start_timeout still applies)."),
 )
 
 
@@ -127,6 +135,13 @@ class WorldNode(Node):
         self.clock_pub = self.create_publisher(Clock, CLOCK_TOPIC, CLOCK_QOS)
         self.status_pub = self.create_publisher(HuntStatus, STATUS_TOPIC, LATCHED_QOS)
         self.marker_pub = self.create_publisher(MarkerArray, MARKERS_TOPIC, STREAM_QOS)
+        self.scenario_pub = self.create_publisher(String, SCENARIO_TOPIC, LATCHED_QOS)
+        self.scenario_pub.publish(String(data=yaml.safe_dump(
+            scenario_to_dict(self.scenario), sort_keys=False)))
+        self.recorder_ready = not self.values["wait_for_recorder"]
+        if not self.recorder_ready:
+            self.create_subscription(Bool, RECORDER_READY_TOPIC, self._on_recorder_ready,
+                                     LATCHED_QOS)
         for name in names:
             self.create_subscription(HunterCommand, robot_topic(name, "command"),
                                      self._on_command, STREAM_QOS)
@@ -162,6 +177,11 @@ class WorldNode(Node):
         vx, vy = velocity_from_twist(msg)
         self.cmd_vel[name] = (vx, vy, time.monotonic())
 
+    def _on_recorder_ready(self, msg: Bool) -> None:
+        if msg.data and not self.recorder_ready:
+            self.get_logger().info("the recorder is ready")
+            self.recorder_ready = True
+
     def _on_target_cmd(self, msg: Twist) -> None:
         vx, vy = velocity_from_twist(msg)
         self.target_cmd = (vx, vy, time.monotonic())
@@ -171,7 +191,8 @@ class WorldNode(Node):
     def _peers_present(self) -> bool:
         hunters = all(self.count_publishers(robot_topic(n, "command")) > 0
                       for n in self.world.names)
-        return hunters and self.count_subscribers(STATE_TOPIC) > len(self.world.names)
+        return hunters and self.recorder_ready \
+            and self.count_subscribers(STATE_TOPIC) > len(self.world.names)
 
     def _on_watchdog(self) -> None:
         if self.finished:
@@ -181,7 +202,9 @@ class WorldNode(Node):
             waited = now - self.created
             if self._peers_present() or waited > self.values["start_timeout"]:
                 if waited > self.values["start_timeout"]:
-                    self.get_logger().warn("start timeout: starting with the hunters present")
+                    self.get_logger().warn("start timeout: starting with the hunters present"
+                                           + ("" if self.recorder_ready
+                                              else ", without the recorder"))
                 self.started = True
                 self.started_at = now
                 for name in self.world.names:

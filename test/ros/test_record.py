@@ -1,0 +1,169 @@
+"""``wolfhunt-record``: what a bag holds, and how a recorder's end leaves it.
+
+A lockstep hunt's bag holds every message, as an independent reader sees it; a stopped
+recorder closes its bag, a killed one leaves it marked incomplete.
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+from collections import Counter
+from pathlib import Path
+
+from geometry_msgs.msg import Pose
+from mcap.reader import make_reader
+from mcap_ros2.decoder import DecoderFactory
+from rclpy.duration import Duration
+from std_msgs.msg import Bool
+
+from ros_testing import spin_until
+from wolfhunt_ros.bag import (
+    BagIncompleteError,
+    BagWriter,
+    bag_counts,
+    open_bag,
+    read_bag,
+    trace_from_bag,
+)
+from wolfhunt_ros.core.config import default_scenario_path, load_scenario
+from wolfhunt_ros.graph import build_graph
+from wolfhunt_ros.plot import scenario_of_bag
+from wolfhunt_ros.record import RecorderNode
+from wolfhunt_ros.ros_common import LATCHED_QOS, STREAM_QOS
+from wolfhunt_ros.topics import RECORDER_READY_TOPIC, SCENARIO_TOPIC, graph_topics
+
+#: Bounded waits, generous for a loaded 2-core machine.
+WAIT_SEC = 120.0
+PUBLISHED = 50
+
+
+def count_publications(nodes) -> Counter:
+    """Count every message ``nodes`` publish, per topic, by wrapping their publishers."""
+    counts: Counter = Counter()
+    for node in nodes:
+        for publisher in node.publishers:
+            def counted(msg, publish=publisher.publish, topic=publisher.topic_name):
+                counts[topic] += 1
+                publish(msg)
+            publisher.publish = counted
+    return counts
+
+
+def independent_read(bag: Path) -> Counter:
+    """Messages per topic as the ``mcap`` library decodes them (every one is decoded)."""
+    counts: Counter = Counter()
+    with open(bag / f"{bag.name}.mcap", "rb") as stream:
+        reader = make_reader(stream, decoder_factories=[DecoderFactory()])
+        for _, channel, _, decoded in reader.iter_decoded_messages():
+            assert decoded is not None
+            counts[channel.topic] += 1
+    return counts
+
+
+def test_a_lockstep_bag_holds_every_message_and_reproduces_the_trace(ros_context, ros_executor,
+                                                                    tmp_path):
+    config = str(default_scenario_path())
+    scenario = load_scenario(config)
+    topics = graph_topics(scenario.robot_names)
+    bag = BagWriter(tmp_path / "bag")
+    recorder = RecorderNode(bag, topics, topics, context=ros_context)
+    graph = build_graph(ros_context, config, seed=5,
+                        world_params={"wait_for_recorder": True})
+    published = count_publications(graph.nodes)
+    published[SCENARIO_TOPIC] += 1  # latched, published in the world's constructor
+    executor = ros_executor
+    graph.add_to(executor)
+    executor.add_node(recorder)
+    try:
+        assert spin_until(executor, lambda: graph.world.finished, WAIT_SEC), \
+            "the hunt did not end"
+        recorded = {t: published[t] for t in topics}
+        assert spin_until(executor, lambda: bag.counts == recorded, WAIT_SEC), \
+            f"the bag holds {bag.counts}, the graph published {recorded}"
+    finally:
+        bag.close()
+        graph.destroy()
+        recorder.destroy_node()
+    assert recorder.ready
+    assert all(published[t] > 0 for t in topics)
+    assert bag_counts(tmp_path / "bag") == recorded
+    assert independent_read(tmp_path / "bag") == recorded
+    assert trace_from_bag(tmp_path / "bag") == graph.world.trace
+    assert scenario_of_bag(tmp_path / "bag") == graph.world.scenario
+
+
+def recorder_command(bag: Path, *args: str) -> list[str]:
+    return [sys.executable, "-m", "wolfhunt_ros.record", "-o", str(bag), *args]
+
+
+def start_recorder(ros_context, bag: Path, topic: str) -> subprocess.Popen:
+    env = {**os.environ, "ROS_DOMAIN_ID": str(ros_context.get_domain_id())}
+    return subprocess.Popen(recorder_command(bag, topic, "--require", topic), env=env,
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+
+
+def publish_after_ready(ros_node, ros_executor, recorder: subprocess.Popen):
+    """Publish PUBLISHED poses once the recorder is ready; return when all are acknowledged."""
+    node = ros_node("pose_source")
+    pub = node.create_publisher(Pose, "/test/pose", STREAM_QOS)
+    ready = []
+    node.create_subscription(Bool, RECORDER_READY_TOPIC, ready.append, LATCHED_QOS)
+    ros_executor.add_node(node)
+    assert spin_until(ros_executor, lambda: bool(ready) or recorder.poll() is not None,
+                      WAIT_SEC), "the recorder never became ready"
+    assert recorder.poll() is None, recorder.communicate()[0]
+    for i in range(PUBLISHED):
+        pose = Pose()
+        pose.position.x = float(i)
+        pub.publish(pose)
+    assert pub.wait_for_all_acked(Duration(seconds=WAIT_SEC)), "the recorder did not ack"
+
+
+def test_a_stopped_recorder_closes_its_bag_with_every_message(ros_context, ros_node,
+                                                              ros_executor, tmp_path):
+    bag = tmp_path / "bag"
+    recorder = start_recorder(ros_context, bag, "/test/pose")
+    try:
+        publish_after_ready(ros_node, ros_executor, recorder)
+        recorder.send_signal(signal.SIGTERM)
+        output, _ = recorder.communicate(timeout=WAIT_SEC)
+    finally:
+        if recorder.poll() is None:
+            recorder.kill()
+    assert recorder.returncode == 0, output
+    assert f"{PUBLISHED} messages on 1 topics, bag closed" in output
+    xs = [m.msg.position.x for m in read_bag(bag)]
+    assert xs == [float(i) for i in range(PUBLISHED)]
+
+
+def test_a_killed_recorder_leaves_a_bag_reported_as_incomplete(ros_context, ros_node,
+                                                               ros_executor, tmp_path):
+    bag = tmp_path / "bag"
+    recorder = start_recorder(ros_context, bag, "/test/pose")
+    try:
+        publish_after_ready(ros_node, ros_executor, recorder)
+        recorder.kill()
+        recorder.communicate(timeout=WAIT_SEC)
+    finally:
+        if recorder.poll() is None:
+            recorder.kill()
+    try:
+        open_bag(bag)
+    except BagIncompleteError as exc:
+        assert "incomplete" in str(exc) and "metadata.yaml" in str(exc)
+    else:
+        raise AssertionError("a killed recorder's bag was read as complete")
+    plot = subprocess.run([sys.executable, "-m", "wolfhunt_ros.plot", str(bag)],
+                          capture_output=True, text=True, timeout=WAIT_SEC)
+    assert plot.returncode == 1
+    assert "incomplete" in plot.stderr and "Traceback" not in plot.stderr
+
+
+def test_the_recorder_refuses_an_existing_output_folder(tmp_path):
+    result = subprocess.run(recorder_command(tmp_path, "-a"), capture_output=True, text=True,
+                            timeout=WAIT_SEC)
+    assert result.returncode == 2
+    assert "exists already" in result.stderr and "Traceback" not in result.stderr
