@@ -1,0 +1,349 @@
+"""``wolfhunt-plot``: the paper's figures and an animation of a hunt, from a bag or a trace.
+
+Draws, without a display (matplotlib's Agg backend):
+
+* ``trajectories.png``: the paths with obstacles, starts and the capture point (Figs. 12, 14);
+* ``best_cost.png``: the distance of the robot closest to the prey per iteration (Fig. 13);
+* ``distance_to_prey.png``: each robot's distance to the prey (Fig. 19);
+* ``distance_to_obstacles.png``: each robot's distance to the nearest obstacle's surface
+  (Fig. 20), with the robot radius (contact) marked;
+* ``roles.png``: each robot's role per iteration;
+* ``hunt.png``: a summary of four of them on one page;
+* ``hunt.gif``: the hunt, one frame per iteration.
+
+The input is a bag folder (rosbag2, as ``wolfhunt-record`` or ``run_demo.sh`` write it;
+its ``/wolfhunt/scenario`` topic gives the obstacles), a trace (``trace.jsonl`` of
+``wolfhunt-sim --trace`` or of a run), or a run folder of ``run_demo.sh``. A trace needs
+its scenario: ``--config``, else the ``scenario.yaml`` beside it.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+import matplotlib.pyplot as plt  # noqa: E402 - the backend must be chosen first
+import numpy as np  # noqa: E402
+import yaml  # noqa: E402
+from matplotlib.animation import FuncAnimation, PillowWriter  # noqa: E402
+from matplotlib.axes import Axes  # noqa: E402
+from matplotlib.figure import Figure  # noqa: E402
+from matplotlib.lines import Line2D  # noqa: E402
+from matplotlib.patches import Circle, Rectangle  # noqa: E402
+
+from .bag import BagError, read_bag, trace_from_bag  # noqa: E402
+from .core.config import ConfigError, Scenario, load_scenario, scenario_from_dict  # noqa: E402
+from .core.engine import TraceLine  # noqa: E402
+from .core.io import read_jsonl  # noqa: E402
+from .core.world import check_capture  # noqa: E402
+from .topics import SCENARIO_TOPIC  # noqa: E402
+
+#: Every figure is drawn at this size and resolution: 960 x 720 pixels.
+FIGSIZE = (9.6, 7.2)
+DPI = 100
+#: The animation is drawn smaller (576 x 432 pixels): a frame takes a third of the time.
+GIF_DPI = 60
+ROLE_COLOURS = {"leader": "tab:red", "follower": "tab:blue", "antagonist": "tab:green"}
+ROLE_ORDER = ("leader", "follower", "antagonist")
+PREY_COLOUR = "black"
+
+
+@dataclass(frozen=True)
+class Hunt:
+    """A hunt's trace as arrays: what every figure draws from."""
+
+    names: tuple[str, ...]
+    iterations: np.ndarray
+    """Iteration of each trace line, shape ``(T,)``."""
+    positions: np.ndarray
+    """Robot positions, shape ``(T, N, 2)``."""
+    target: np.ndarray
+    """Prey positions, shape ``(T, 2)``."""
+    virtual_targets: np.ndarray
+    """Virtual targets, shape ``(T, N, 2)``."""
+    roles: list[dict[str, str]]
+    """Each line's role label of every robot."""
+    captured: bool
+
+    @classmethod
+    def from_trace(cls, trace: Sequence[TraceLine], scenario: Scenario) -> Hunt:
+        """Read a trace; capture is judged on its last line with the scenario's rule."""
+        if not trace:
+            raise ValueError("the trace is empty")
+        names = tuple(trace[0]["robots"])
+        positions = np.array([[line["robots"][n]["position"] for n in names]
+                              for line in trace], dtype=np.float64)
+        target = np.array([line["target"] for line in trace], dtype=np.float64)
+        capture = check_capture(tuple(target[-1]), names, positions[-1],
+                                scenario.capture.radius, scenario.capture.min_hunters)
+        return cls(
+            names=names,
+            iterations=np.array([line["iteration"] for line in trace]),
+            positions=positions, target=target,
+            virtual_targets=np.array([[line["robots"][n]["virtual_target"] for n in names]
+                                      for line in trace], dtype=np.float64),
+            roles=[{n: line["robots"][n]["role"] for n in names} for line in trace],
+            captured=capture.captured)
+
+    def distance_to_prey(self) -> np.ndarray:
+        """Each robot's distance to the prey, shape ``(T, N)``."""
+        return np.linalg.norm(self.positions - self.target[:, None, :], axis=2)
+
+    def obstacle_distance(self, scenario: Scenario) -> np.ndarray:
+        """Each robot's distance to the nearest obstacle's surface, shape ``(T, N)``."""
+        if not scenario.obstacles:
+            return np.full(self.positions.shape[:2], np.inf)
+        centres = np.array([o.center for o in scenario.obstacles])
+        radii = np.array([o.radius for o in scenario.obstacles])
+        gaps = np.linalg.norm(self.positions[:, :, None, :] - centres, axis=3) - radii
+        return gaps.min(axis=2)
+
+
+def _colours(names: Sequence[str]) -> dict[str, str]:
+    cycle = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    return {n: cycle[i % len(cycle)] for i, n in enumerate(names)}
+
+
+def draw_scene(ax: Axes, scenario: Scenario) -> None:
+    """The workspace and its obstacles, to scale."""
+    ws = scenario.workspace
+    ax.add_patch(Rectangle((ws.x_min, ws.y_min), ws.x_max - ws.x_min, ws.y_max - ws.y_min,
+                           fill=False, edgecolor="0.3"))
+    for o in scenario.obstacles:
+        ax.add_patch(Circle(o.center, o.radius, facecolor="0.6", edgecolor="0.3"))
+    ax.set_xlim(ws.x_min, ws.x_max)
+    ax.set_ylim(ws.y_min, ws.y_max)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+
+
+def draw_trajectories(ax: Axes, hunt: Hunt, scenario: Scenario) -> None:
+    """Paths, starts (circles), ends (squares), the prey's path and the capture point."""
+    draw_scene(ax, scenario)
+    colours = _colours(hunt.names)
+    for i, name in enumerate(hunt.names):
+        path = hunt.positions[:, i]
+        ax.plot(path[:, 0], path[:, 1], color=colours[name], label=name)
+        ax.plot(*path[0], "o", color=colours[name])
+        ax.plot(*path[-1], "s", color=colours[name])
+    ax.plot(hunt.target[:, 0], hunt.target[:, 1], "--", color=PREY_COLOUR, label="prey")
+    ax.plot(*hunt.target[0], "o", color=PREY_COLOUR)
+    if hunt.captured:
+        ax.plot(*hunt.target[-1], "*", color="gold", markeredgecolor="black", markersize=16,
+                label=f"capture (iteration {hunt.iterations[-1]})")
+    ax.set_title("Trajectories")
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize="small")
+
+
+def _per_robot(ax: Axes, hunt: Hunt, values: np.ndarray, title: str, ylabel: str,
+               reference: tuple[float, str, str]) -> None:
+    """One line a robot over the iterations, and a horizontal ``(value, label, colour)``."""
+    colours = _colours(hunt.names)
+    for i, name in enumerate(hunt.names):
+        ax.plot(hunt.iterations, values[:, i], color=colours[name], label=name)
+    value, label, colour = reference
+    ax.axhline(value, color=colour, linestyle=":", label=label)
+    ax.set_title(title)
+    ax.set_xlabel("iteration")
+    ax.set_ylabel(ylabel)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize="small")
+
+
+def draw_best_cost(ax: Axes, hunt: Hunt) -> None:
+    """Fig. 13: the distance of the robot closest to the prey."""
+    ax.plot(hunt.iterations, hunt.distance_to_prey().min(axis=1), color="tab:purple")
+    ax.set_title("Best cost (distance of the closest robot to the prey)")
+    ax.set_xlabel("iteration")
+    ax.set_ylabel("best cost (m)")
+    ax.grid(alpha=0.3)
+
+
+def draw_distance_to_prey(ax: Axes, hunt: Hunt, scenario: Scenario) -> None:
+    """Fig. 19: each robot's distance to the prey, with the capture radius."""
+    _per_robot(ax, hunt, hunt.distance_to_prey(), "Distance to the prey", "distance (m)",
+               (scenario.capture.radius, "capture radius", "0.4"))
+
+
+def draw_distance_to_obstacles(ax: Axes, hunt: Hunt, scenario: Scenario) -> None:
+    """Fig. 20: each robot's distance to the nearest obstacle surface, contact marked."""
+    _per_robot(ax, hunt, hunt.obstacle_distance(scenario), "Distance to the nearest obstacle",
+               "distance to its surface (m)",
+               (scenario.robot.radius, "robot radius (contact)", "tab:red"))
+
+
+def draw_roles(ax: Axes, hunt: Hunt) -> None:
+    """Each robot's role per iteration, one row a robot."""
+    for row, name in enumerate(hunt.names):
+        for role in ROLE_ORDER:
+            its = [it for it, roles in zip(hunt.iterations, hunt.roles, strict=True)
+                   if roles[name] == role]
+            ax.scatter(its, [row] * len(its), color=ROLE_COLOURS[role], marker="s", s=30,
+                       label=role if row == 0 else None)
+    ax.set_yticks(range(len(hunt.names)), hunt.names)
+    ax.set_ylim(-0.5, len(hunt.names) + 0.3)  # a free band on top for the legend
+    ax.set_xlabel("iteration")
+    ax.set_title("Roles")
+    ax.legend(loc="upper center", fontsize="small", ncols=3)
+
+
+def _figure() -> tuple[Figure, Axes]:
+    fig, ax = plt.subplots(figsize=FIGSIZE, dpi=DPI, layout="constrained")
+    return fig, ax
+
+
+def _save(fig: Figure, path: Path) -> Path:
+    fig.savefig(path, dpi=DPI)
+    plt.close(fig)
+    return path
+
+
+def summary_figure(trace: Sequence[TraceLine], scenario: Scenario, path: Path) -> Path:
+    """``hunt.png``: trajectories, distance to the prey, to the obstacles, and roles."""
+    hunt = Hunt.from_trace(trace, scenario)
+    fig, axes = plt.subplots(2, 2, figsize=(FIGSIZE[0] * 1.5, FIGSIZE[1] * 1.5), dpi=DPI,
+                             layout="constrained")
+    draw_trajectories(axes[0, 0], hunt, scenario)
+    draw_distance_to_prey(axes[0, 1], hunt, scenario)
+    draw_distance_to_obstacles(axes[1, 0], hunt, scenario)
+    draw_roles(axes[1, 1], hunt)
+    outcome = (f"captured at iteration {hunt.iterations[-1]}" if hunt.captured
+               else f"not captured after {hunt.iterations[-1]} iterations")
+    fig.suptitle(f"{len(hunt.names)} robots, seed {scenario.seed}: {outcome}")
+    return _save(fig, path)
+
+
+def animate(hunt: Hunt, scenario: Scenario, path: Path, fps: int = 4) -> Path:
+    """``hunt.gif``: robots coloured by role, their virtual targets (x), trails, the prey."""
+    fig, ax = _figure()
+    draw_scene(ax, scenario)
+    trails = [ax.plot([], [], color="0.7", linewidth=1)[0] for _ in hunt.names]
+    robots = ax.scatter(hunt.positions[0, :, 0], hunt.positions[0, :, 1], s=80, zorder=3)
+    targets = ax.scatter(hunt.virtual_targets[0, :, 0], hunt.virtual_targets[0, :, 1],
+                         marker="x", s=40, zorder=3)
+    prey = ax.scatter(*hunt.target[0], color=PREY_COLOUR, marker="*", s=160, zorder=4)
+    ring = Circle(tuple(hunt.target[0]), scenario.capture.radius, fill=False, linestyle=":",
+                  edgecolor=PREY_COLOUR)
+    ax.add_patch(ring)
+    title = ax.set_title("")
+    ax.legend(handles=[*(Line2D([], [], color=c, marker="o", linestyle="", label=role)
+                         for role, c in ROLE_COLOURS.items()),
+                       Line2D([], [], color=PREY_COLOUR, marker="*", linestyle="",
+                              label="prey"),
+                       Line2D([], [], color="0.3", marker="x", linestyle="",
+                              label="virtual target")],
+              loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize="small")
+
+    def frame(k: int) -> list[object]:
+        colours = [ROLE_COLOURS[hunt.roles[k][n]] for n in hunt.names]
+        for i, trail in enumerate(trails):
+            trail.set_data(hunt.positions[:k + 1, i, 0], hunt.positions[:k + 1, i, 1])
+        robots.set_offsets(hunt.positions[k])
+        robots.set_color(colours)
+        targets.set_offsets(hunt.virtual_targets[k])
+        targets.set_color(colours)
+        prey.set_offsets([hunt.target[k]])
+        ring.center = tuple(hunt.target[k])
+        last = k == len(hunt.iterations) - 1
+        title.set_text(f"iteration {hunt.iterations[k]}"
+                       + (" - captured" if last and hunt.captured else ""))
+        return [*trails, robots, targets, prey, ring, title]
+
+    animation = FuncAnimation(fig, frame, frames=len(hunt.iterations), blit=False)
+    animation.save(path, writer=PillowWriter(fps=fps), dpi=GIF_DPI)
+    plt.close(fig)
+    return path
+
+
+def render_all(trace: Sequence[TraceLine], scenario: Scenario, out: Path,
+               gif: bool = True) -> list[Path]:
+    """Every figure of the module docstring, into ``out``; return the files written."""
+    out.mkdir(parents=True, exist_ok=True)
+    hunt = Hunt.from_trace(trace, scenario)
+    written = []
+    for name, draw in (
+            ("trajectories", lambda ax: draw_trajectories(ax, hunt, scenario)),
+            ("best_cost", lambda ax: draw_best_cost(ax, hunt)),
+            ("distance_to_prey", lambda ax: draw_distance_to_prey(ax, hunt, scenario)),
+            ("distance_to_obstacles",
+             lambda ax: draw_distance_to_obstacles(ax, hunt, scenario)),
+            ("roles", lambda ax: draw_roles(ax, hunt))):
+        fig, ax = _figure()
+        draw(ax)
+        written.append(_save(fig, out / f"{name}.png"))
+    written.append(summary_figure(trace, scenario, out / "hunt.png"))
+    if gif:
+        written.append(animate(hunt, scenario, out / "hunt.gif"))
+    return written
+
+
+def scenario_of_bag(path: Path) -> Scenario | None:
+    """The scenario the world published on ``/wolfhunt/scenario`` into the bag, if any."""
+    for m in read_bag(path, [SCENARIO_TOPIC]):
+        return scenario_from_dict(yaml.safe_load(m.msg.data))
+    return None
+
+
+def load_input(path: Path, config: str | None) -> tuple[list[TraceLine], Scenario]:
+    """The trace and scenario of a bag, a trace file or a run folder."""
+    if path.is_dir() and (path / "trace.jsonl").is_file():  # a run folder
+        path = path / "trace.jsonl"
+    if path.is_dir():
+        trace = trace_from_bag(path)
+        scenario = load_scenario(config) if config else scenario_of_bag(path)
+        if scenario is None:
+            raise ConfigError("--config", f"the bag {path} has no {SCENARIO_TOPIC} message",
+                              "the scenario YAML of the recorded run")
+        return trace, scenario
+    if not path.is_file():
+        raise ConfigError("INPUT", f"{path} does not exist",
+                          "a bag folder, a trace (.jsonl) or a run folder")
+    beside = path.parent / "scenario.yaml"
+    if config is None and not beside.is_file():
+        raise ConfigError("--config", f"no scenario.yaml beside {path}",
+                          "the scenario YAML the trace was run with")
+    scenario = load_scenario(config or beside)
+    try:
+        trace = read_jsonl(path)
+    except (OSError, ValueError) as exc:
+        raise ConfigError("INPUT", f"{path} is not a readable trace ({exc})",
+                          "a trace of wolfhunt-sim --trace or run_demo.sh") from None
+    return trace, scenario
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point; returns the exit code (1: unreadable or incomplete input, 2: bad input)."""
+    parser = argparse.ArgumentParser(prog="wolfhunt-plot", description=__doc__.split("\n")[0])
+    parser.add_argument("input", help="a bag folder, a trace (.jsonl) or a run folder")
+    parser.add_argument("-o", "--out", help="folder for the figures (default: plots/ beside "
+                        "the input)")
+    parser.add_argument("--config", help="the scenario YAML (default: from the bag, or "
+                        "scenario.yaml beside the trace)")
+    parser.add_argument("--no-gif", action="store_true", help="skip the animation")
+    args = parser.parse_args(argv)
+    path = Path(args.input)
+    try:
+        trace, scenario = load_input(path, args.config)
+        out = Path(args.out) if args.out else (path if path.is_dir() else path.parent) / "plots"
+        written = render_all(trace, scenario, out, gif=not args.no_gif)
+    except ConfigError as exc:
+        print(f"wolfhunt-plot: error: {exc}", file=sys.stderr)
+        return 2
+    except (BagError, ValueError) as exc:
+        print(f"wolfhunt-plot: error: {exc}", file=sys.stderr)
+        return 1
+    for p in written:
+        print(p)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

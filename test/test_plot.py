@@ -1,0 +1,85 @@
+"""``wolfhunt-plot``: figures of a hunt drawn without a display, at their set size."""
+
+from __future__ import annotations
+
+import dataclasses
+import shutil
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from wolfhunt_ros import plot
+from wolfhunt_ros.core.config import Obstacle, default_scenario_path, load_scenario
+from wolfhunt_ros.core.engine import run
+from wolfhunt_ros.core.io import write_jsonl
+
+FIGURE_SIZE = (960, 720)
+SUMMARY_SIZE = (1440, 1080)
+GIF_SIZE = (576, 432)
+
+
+@pytest.fixture(scope="module")
+def paper():
+    return load_scenario(default_scenario_path())
+
+
+@pytest.fixture(scope="module")
+def hunt_trace(paper):
+    return run(paper, 1).trace
+
+
+def line(iteration, robot, target):
+    return {"iteration": iteration, "target": list(target), "leader": "a",
+            "robots": {"a": {"position": list(robot), "role": "leader",
+                             "behaviour": "preying", "virtual_target": list(robot)}}}
+
+
+def test_distances_of_a_hand_made_trace(paper):
+    # robot at (13, 4), prey at (10, 0): 3-4-5, so 5 m to the prey; the only obstacle is
+    # at the prey's place with radius 1, so 5 - 1 = 4 m to its surface.
+    scenario = dataclasses.replace(paper, obstacles=(Obstacle((10.0, 0.0), 1.0),))
+    hunt = plot.Hunt.from_trace([line(0, (13.0, 4.0), (10.0, 0.0)),
+                                 line(1, (10.0, 1.5), (10.0, 0.0))], scenario)
+    np.testing.assert_allclose(hunt.distance_to_prey(), [[5.0], [1.5]])
+    np.testing.assert_allclose(hunt.obstacle_distance(scenario), [[4.0], [0.5]])
+    assert hunt.iterations.tolist() == [0, 1]
+    assert not hunt.captured  # one robot cannot encircle
+
+
+def test_every_figure_renders_at_its_size_without_a_display(tmp_path, paper, hunt_trace,
+                                                             monkeypatch):
+    monkeypatch.delenv("DISPLAY", raising=False)
+    written = plot.render_all(hunt_trace, paper, tmp_path)
+    names = {p.name for p in written}
+    assert names == {"trajectories.png", "best_cost.png", "distance_to_prey.png",
+                     "distance_to_obstacles.png", "roles.png", "hunt.png", "hunt.gif"}
+    for path in written:
+        with Image.open(path) as image:
+            if path.name == "hunt.gif":
+                assert image.size == GIF_SIZE
+                assert image.n_frames == len(hunt_trace)
+            elif path.name == "hunt.png":
+                assert image.size == SUMMARY_SIZE
+            else:
+                assert image.size == FIGURE_SIZE, path.name
+
+
+def test_the_cli_reads_a_run_folder(tmp_path, paper, hunt_trace):
+    write_jsonl(tmp_path / "trace.jsonl", hunt_trace)
+    shutil.copy(default_scenario_path(), tmp_path / "scenario.yaml")
+    assert plot.main([str(tmp_path), "--no-gif"]) == 0
+    assert (tmp_path / "plots" / "hunt.png").is_file()
+    assert not (tmp_path / "plots" / "hunt.gif").exists()
+
+
+def test_a_trace_without_its_scenario_is_refused(tmp_path, hunt_trace, capsys):
+    write_jsonl(tmp_path / "trace.jsonl", hunt_trace)
+    assert plot.main([str(tmp_path / "trace.jsonl")]) == 2
+    err = capsys.readouterr().err
+    assert "--config" in err and "scenario.yaml" in err
+
+
+def test_a_missing_input_is_refused(tmp_path, capsys):
+    assert plot.main([str(tmp_path / "nothing.jsonl")]) == 2
+    assert "does not exist" in capsys.readouterr().err
