@@ -15,6 +15,8 @@
   <exec_depend>wolfhunt_msgs</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
+  <exec_depend>python3-matplotlib</exec_depend>
+  <!-- rosbags (bags of wolfhunt-record) has no rosdep key: pip install rosbags==0.11.9 -->
 
   <test_depend>python3-pytest</test_depend>
 

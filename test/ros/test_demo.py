@@ -11,16 +11,21 @@ import time
 from pathlib import Path
 
 import pytest
+from PIL import Image
 
 from ros_testing import reserved_domain_id
+from wolfhunt_ros.bag import bag_counts, trace_from_bag
 from wolfhunt_ros.core.config import default_scenario_path, load_scenario
 from wolfhunt_ros.core.engine import run
 from wolfhunt_ros.core.io import read_jsonl
+from wolfhunt_ros.topics import STATE_TOPIC
 
 REPO = Path(__file__).resolve().parents[2]
 DEMO = REPO / "scripts" / "run_demo.sh"
 #: Bounded waits, generous for a loaded 2-core machine.
 RUN_TIMEOUT_SEC = 300
+#: hunt.png: 1.5 times the size of one figure, in pixels.
+SUMMARY_SIZE = (1440, 1080)
 
 
 def processes_mentioning(text: str) -> list[str]:
@@ -66,6 +71,11 @@ def test_demo_captures_reproduces_the_core_and_leaves_no_process(tmp_path, confi
     assert summary == expected.summary
     assert read_jsonl(out / "trace.jsonl") == expected.trace
     assert leftovers == []
+    # the run's bag is complete and holds the whole hunt; the summary picture is drawn
+    assert trace_from_bag(out / "bag") == expected.trace
+    assert f"bag: {sum(bag_counts(out / 'bag').values())} messages" in result.stdout
+    with Image.open(out / "hunt.png") as picture:
+        assert picture.size == SUMMARY_SIZE
 
 
 def test_interrupted_demo_stops_everything_and_marks_results_incomplete(tmp_path, config):
@@ -82,9 +92,10 @@ def test_interrupted_demo_stops_everything_and_marks_results_incomplete(tmp_path
             world_log = out / "logs" / "world.log"
             deadline = time.monotonic() + RUN_TIMEOUT_SEC
             while time.monotonic() < deadline and (
-                    not world_log.is_file() or "world ready" not in world_log.read_text()):
+                    not world_log.is_file()
+                    or "the recorder is ready" not in world_log.read_text()):
                 time.sleep(0.1)
-            assert "world ready" in world_log.read_text(), "the world never started"
+            assert "the recorder is ready" in world_log.read_text(), "the hunt never started"
             demo.send_signal(signal.SIGINT)
             output, _ = demo.communicate(timeout=RUN_TIMEOUT_SEC)
         finally:
@@ -96,6 +107,8 @@ def test_interrupted_demo_stops_everything_and_marks_results_incomplete(tmp_path
     summary = json.loads((out / "summary.json").read_text())
     assert summary["complete"] is False
     assert "marked incomplete" in output
+    # the recorder was stopped cleanly: its bag is closed (an unclosed one cannot be read)
+    assert STATE_TOPIC in bag_counts(out / "bag")
 
 
 def test_demo_refuses_a_run_folder_that_holds_a_run(tmp_path):

@@ -1,13 +1,15 @@
 """``wolfhunt-demo``: run the node graph as separate processes and stop them all.
 
-Starts a world, a coordinator and one hunter per robot of the config, each in its own
-process (hunters in their robot's namespace), in the domain ``ROS_DOMAIN_ID`` names. It
-waits for the world to end the hunt, prints the outcome, and stops every process it
-started: SIGINT, then SIGTERM, then SIGKILL, each after a grace period, also when it is
-interrupted itself (Ctrl-C, SIGTERM) or when the run exceeds ``--timeout``.
+Starts a recorder (``wolfhunt-record`` into ``bag/``, unless ``--no-record``), a world, a
+coordinator and one hunter per robot of the config, each in its own process (hunters in
+their robot's namespace), in the domain ``ROS_DOMAIN_ID`` names. It waits for the world to
+end the hunt, prints the outcome, and stops every process it started, the recorder last:
+SIGINT, then SIGTERM, then SIGKILL, each after a grace period, also when it is interrupted
+itself (Ctrl-C, SIGTERM) or when the run exceeds ``--timeout``. Then it checks the bag and
+draws ``hunt.png`` (unless ``--no-plot``).
 
 Exit codes: 0 the run completed (captured or not), 1 it did not (timeout, a node failed,
-interrupted), 2 bad input.
+interrupted) or its bag is incomplete, 2 bad input.
 """
 
 from __future__ import annotations
@@ -25,12 +27,25 @@ from datetime import UTC, datetime
 from pathlib import Path
 from types import FrameType
 
-from .core.config import ConfigError, default_scenario_path, load_scenario, with_overrides
+import yaml
+
+from .bag import BagError, bag_counts
+from .core.config import (
+    ConfigError,
+    Scenario,
+    default_scenario_path,
+    load_scenario,
+    scenario_to_dict,
+    with_overrides,
+)
+from .core.io import read_jsonl
 from .sim_cli import result_line
+from .topics import TARGET_CMD_TOPIC, graph_topics
 
 EXIT_INCOMPLETE = 1
 EXIT_BAD_INPUT = 2
 GRACE_SEC = 5.0
+RECORDER = "recorder"
 DEFAULT_ENV = {
     # Only this machine's participants; a user's own setting wins.
     "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST",
@@ -57,6 +72,10 @@ def _parser() -> argparse.ArgumentParser:
                         help="teleop: the prey obeys a Twist on /target/cmd_vel")
     parser.add_argument("--timeout", type=float, default=600.0,
                         help="wall-clock limit of the whole run in seconds (default 600)")
+    parser.add_argument("--no-record", action="store_true",
+                        help="do not record the run's topics to bag/")
+    parser.add_argument("--no-plot", action="store_true",
+                        help="do not draw the summary picture hunt.png")
     return parser
 
 
@@ -79,11 +98,11 @@ class Supervisor:
         self.env = env
         self.procs: dict[str, subprocess.Popen[bytes]] = {}
 
-    def start(self, label: str, module: str, ros_args: Sequence[str]) -> None:
-        """Start ``python -m module --ros-args ...``, logging to ``logs/<label>.log``."""
+    def start(self, label: str, module: str, args: Sequence[str]) -> None:
+        """Start ``python -m module args...``, logging to ``logs/<label>.log``."""
         log = (self.log_dir / f"{label}.log").open("wb")
         self.procs[label] = subprocess.Popen(
-            [sys.executable, "-m", module, "--ros-args", *ros_args],
+            [sys.executable, "-m", module, *args],
             stdin=subprocess.DEVNULL, stdout=log, stderr=subprocess.STDOUT, env=self.env,
             start_new_session=True)
         log.close()
@@ -92,11 +111,19 @@ class Supervisor:
         """Labels of processes that ended with an error."""
         return [label for label, p in self.procs.items() if p.poll() not in (None, 0)]
 
-    def stop_all(self) -> list[str]:
-        """Stop every process still running; return the ones that needed SIGKILL."""
+    def stop_all(self, last: Sequence[str] = ()) -> list[str]:
+        """Stop every process still running, those named in ``last`` after the others.
+
+        Return the ones that needed SIGKILL.
+        """
+        first = [label for label in self.procs if label not in last]
+        return self._stop(first) + self._stop([label for label in last if label in self.procs])
+
+    def _stop(self, labels: Sequence[str]) -> list[str]:
         killed = []
         for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGKILL):
-            running = [(label, p) for label, p in self.procs.items() if p.poll() is None]
+            running = [(label, self.procs[label]) for label in labels
+                       if self.procs[label].poll() is None]
             if not running:
                 break
             for label, p in running:
@@ -109,8 +136,8 @@ class Supervisor:
             deadline = time.monotonic() + GRACE_SEC
             while time.monotonic() < deadline and any(p.poll() is None for _, p in running):
                 time.sleep(0.05)
-        for p in self.procs.values():
-            p.wait()
+        for label in labels:
+            self.procs[label].wait()
         return killed
 
 
@@ -136,9 +163,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"run_demo: error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
     summary_path, trace_path = out / "summary.json", out / "trace.jsonl"
+    write_scenario(out / "scenario.yaml", scenario)
     env = {**DEFAULT_ENV, **os.environ, "ROS_LOG_DIR": str(logs / "ros")}
-    common = ["-p", f"config:={config}", "-p", f"seed:={scenario.seed}"]
-    common += ["-p", f"max_iterations:={scenario.max_iterations}"]
     supervisor = Supervisor(logs, env)
 
     def on_signal(signum: int, frame: FrameType | None) -> None:
@@ -152,14 +178,7 @@ def main(argv: Sequence[str] | None = None) -> int:
           f"run folder {out}", flush=True)
     started = time.monotonic()
     try:
-        supervisor.start("world", "wolfhunt_ros.nodes.world", [
-            *common, "-p", f"mode:={'realtime' if args.realtime else 'lockstep'}",
-            "-p", f"prey:={args.prey}", "-p", f"summary_path:={summary_path}",
-            "-p", f"trace_path:={trace_path}"])
-        supervisor.start("coordinator", "wolfhunt_ros.nodes.coordinator", common)
-        for robot in scenario.robot_names:
-            supervisor.start(robot, "wolfhunt_ros.nodes.hunter",
-                             [*common, "-r", f"__ns:=/{robot}"])
+        _start_graph(supervisor, args, config, scenario, out)
         world = supervisor.procs["world"]
         while world.poll() is None:
             if time.monotonic() - started > args.timeout:
@@ -178,7 +197,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         # A second Ctrl-C must not cut the clean-up short.
         for s in previous:
             signal.signal(s, signal.SIG_IGN)
-        killed = supervisor.stop_all()
+        # The recorder goes last, so that it still hears the others' final messages.
+        killed = supervisor.stop_all(last=(RECORDER,))
         for s, handler in previous.items():
             signal.signal(s, handler)
     if killed:
@@ -196,9 +216,57 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"run_demo: {result_line(summary)}")
     else:
         print(f"run_demo: no summary was written; see {logs}", file=sys.stderr)
+    if not args.no_record and not _report_bag(out / "bag"):
+        outcome = EXIT_INCOMPLETE
+    if not args.no_plot and trace_path.is_file():
+        _draw(trace_path, scenario, out / "hunt.png")
     print(f"run_demo: results in {out}")
     return outcome
 
+
+def write_scenario(path: Path, scenario: Scenario) -> None:
+    """Write the run's effective scenario (overrides applied), for replots and reruns."""
+    text = yaml.safe_dump(scenario_to_dict(scenario), sort_keys=False)
+    path.write_text(text, encoding="utf-8")
+
+
+def _start_graph(supervisor: Supervisor, args: argparse.Namespace, config: Path,
+                 scenario: Scenario, out: Path) -> None:
+    """Start the recorder (unless ``--no-record``), the world, the coordinator, the hunters."""
+    common = ["--ros-args", "-p", f"config:={config}", "-p", f"seed:={scenario.seed}",
+              "-p", f"max_iterations:={scenario.max_iterations}"]
+    record = not args.no_record
+    if record:
+        topics = graph_topics(scenario.robot_names)
+        extra = [TARGET_CMD_TOPIC] if args.prey == "teleop" else []
+        supervisor.start(RECORDER, "wolfhunt_ros.record",
+                         ["-o", str(out / "bag"), *topics, *extra, "--require", *topics])
+    supervisor.start("world", "wolfhunt_ros.nodes.world", [
+        *common, "-p", f"mode:={'realtime' if args.realtime else 'lockstep'}",
+        "-p", f"prey:={args.prey}", "-p", f"summary_path:={out / 'summary.json'}",
+        "-p", f"trace_path:={out / 'trace.jsonl'}",
+        "-p", f"wait_for_recorder:={'true' if record else 'false'}"])
+    supervisor.start("coordinator", "wolfhunt_ros.nodes.coordinator", common)
+    for robot in scenario.robot_names:
+        supervisor.start(robot, "wolfhunt_ros.nodes.hunter", [*common, "-r", f"__ns:=/{robot}"])
+
+
+def _report_bag(path: Path) -> bool:
+    """Say whether the run's bag is complete and what it holds; tell whether it is."""
+    try:
+        counts = bag_counts(path)
+    except BagError as exc:
+        print(f"run_demo: bag: {exc}", file=sys.stderr)
+        return False
+    print(f"run_demo: bag: {sum(counts.values())} messages on {len(counts)} topics in {path}")
+    return True
+
+
+def _draw(trace_path: Path, scenario: Scenario, path: Path) -> None:
+    from .plot import summary_figure  # noqa: PLC0415 - matplotlib only when drawing
+
+    summary_figure(read_jsonl(trace_path), scenario, path)
+    print(f"run_demo: summary picture {path}")
 
 if __name__ == "__main__":
     sys.exit(main())
