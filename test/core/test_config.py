@@ -7,6 +7,7 @@ import copy
 import pytest
 import yaml
 
+from wolfhunt_ros import sim_cli
 from wolfhunt_ros.core.config import (
     ConfigError,
     default_scenario_path,
@@ -90,6 +91,16 @@ CASES = [
     (("robot",), {"max_speed": 0.0}, "robot.max_speed", "out of range"),
     (("timing",), {"control_rate": 7.5}, "timing.control_rate", "whole number"),
     (("capture",), {"min_hunters": 2}, "capture.min_hunters", "out of range"),
+    (("capture",), {"radius": 0.0}, "capture.radius", "out of range"),
+    (("robot",), {"radius": 0.0}, "robot.radius", "out of range"),
+    (("robot",), {"radius": -0.2}, "robot.radius", "out of range"),
+    (("robot",), {"max_speed": -2.0}, "robot.max_speed", "out of range"),
+    (("target", "max_step"), 0.0, "target.max_step", "out of range"),
+    (("apf",), {"obstacle_influence": float("nan")}, "apf.obstacle_influence", "not finite"),
+    (("wsa",), {"step_factor": float("inf")}, "wsa.step_factor", "not finite"),
+    (("timing",), {"decision_period": 0.0}, "timing.decision_period", "out of range"),
+    (("workspace", "y_max"), -5.0, "workspace.y_max", "no area"),
+    (("robots",), [], "robots", "expected a non-empty list"),
 ]
 
 
@@ -113,3 +124,16 @@ def test_unreadable_and_malformed_files(tmp_path):
     bad.write_text("- 1\n- 2\n")
     with pytest.raises(ConfigError, match="expected a mapping"):
         load_scenario(bad)
+
+
+@pytest.mark.parametrize(("path", "value", "field", "words"), CASES,
+                         ids=[f"{c[2]}:{c[3]}" for c in CASES])
+def test_the_cli_refuses_bad_input_with_exit_2_and_one_line(tmp_path, capsys, paper_dict, path,
+                                                            value, field, words):
+    config = tmp_path / "bad.yaml"
+    config.write_text(yaml.safe_dump(edit(paper_dict, path, value)))
+    assert sim_cli.main(["--config", str(config)]) == 2
+    out, err = capsys.readouterr()
+    assert out == ""
+    assert err.count("\n") == 1 and "Traceback" not in err
+    assert f"{field}: " in err and words in err and "allowed:" in err

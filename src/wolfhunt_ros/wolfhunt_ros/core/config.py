@@ -207,7 +207,7 @@ class RobotParams:
     radius: float = param(
         0.2,
         unit="units",
-        bound=Bound(0.0, None),
+        bound=POSITIVE,
         description="body radius, for contacts, clearance and the repulsion distances",
         why="a small robot: 1% of the workspace width",
     )
@@ -470,7 +470,7 @@ def scenario_from_dict(data: Any) -> Scenario:
     target_raw = _mapping(_required(data, "target", ""), "target", ["start", "max_step"])
     target = TargetSpec(
         _point(_required(target_raw, "start", "target"), "target.start"),
-        _number(target_raw.get("max_step", 1.0), "target.max_step", Bound(0.0, None)),
+        _number(target_raw.get("max_step", 1.0), "target.max_step", POSITIVE),
     )
     check_free(target.start, "target.start", 0.0)
 
