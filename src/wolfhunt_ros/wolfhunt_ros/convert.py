@@ -2,10 +2,14 @@
 
 Positions travel as ``float64`` message fields, so every conversion here is exact: a value
 that goes through a message comes back bit for bit.
+
+The ``*_problem`` functions check a received message before a node acts on it: each
+returns why the message must be rejected, or ``None``.
 """
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -18,6 +22,7 @@ from std_msgs.msg import Header
 from wolfhunt_msgs.msg import HunterCommand, RoleArray, RoleAssignment, WorldState
 
 from .core.apf import Array
+from .core.config import Scenario
 from .core.wsa import Behaviour, Decision, Point, Role, RoleState, behaviour_of, fitness
 
 FRAME = "map"
@@ -144,3 +149,73 @@ def decision_from_command(msg: HunterCommand) -> Decision:
     return Decision(Role(msg.role), Behaviour(msg.behaviour),
                     (msg.virtual_target.x, msg.virtual_target.y))
 
+
+
+def _point_problem(name: str, x: float, y: float) -> str | None:
+    if not (math.isfinite(x) and math.isfinite(y)):
+        return f"{name} ({x}, {y}) is not finite"
+    return None
+
+
+def _enum_problem(name: str, value: int, kind: type[Role] | type[Behaviour]) -> str | None:
+    if value in {int(m) for m in kind}:
+        return None
+    allowed = ", ".join(f"{int(m)} ({m.name.lower()})" for m in kind)
+    return f"{name} {value} is none of {allowed}"
+
+
+def twist_problem(name: str, msg: Twist) -> str | None:
+    """A velocity command must be finite."""
+    return _point_problem(name, msg.linear.x, msg.linear.y)
+
+
+def command_problem(msg: HunterCommand) -> str | None:
+    """A hunter's command: finite velocity and virtual target, a known role and behaviour."""
+    problem = (twist_problem("cmd_vel", msg.cmd_vel)
+               or _point_problem("virtual_target", msg.virtual_target.x, msg.virtual_target.y))
+    if problem:
+        return problem
+    return _enum_problem("role", msg.role, Role) or _enum_problem("behaviour", msg.behaviour,
+                                                                   Behaviour)
+
+
+def state_problem(msg: WorldState, scenario: Scenario) -> str | None:
+    """A world state: this scenario's robots, every pose finite and inside the workspace.
+
+    The world never puts a robot or the prey outside the workspace, so a pose outside it
+    (by more than a rounding error) is an error, not a position.
+    """
+    if tuple(msg.robot_names) != scenario.robot_names:
+        return (f"robot_names {list(msg.robot_names)} are not this scenario's "
+                f"{list(scenario.robot_names)}")
+    if not len(msg.robot_poses) == len(msg.robot_active) == len(msg.robot_names):
+        return (f"{len(msg.robot_poses)} poses and {len(msg.robot_active)} active flags for "
+                f"{len(msg.robot_names)} robots")
+    ws = scenario.workspace
+    slack = 1e-9 * max(ws.x_max - ws.x_min, ws.y_max - ws.y_min)
+    poses = [(f"robot_poses[{i}]", p) for i, p in enumerate(msg.robot_poses)]
+    for name, pose in [*poses, ("target_pose", msg.target_pose)]:
+        x, y = pose.position.x, pose.position.y
+        problem = _point_problem(name, x, y)
+        if problem:
+            return problem
+        if not (ws.x_min - slack <= x <= ws.x_max + slack
+                and ws.y_min - slack <= y <= ws.y_max + slack):
+            return (f"{name} ({x}, {y}) is outside the workspace "
+                    f"[{ws.x_min}, {ws.x_max}] x [{ws.y_min}, {ws.y_max}]")
+    return None
+
+
+def roles_problem(msg: RoleArray, scenario: Scenario) -> str | None:
+    """A role assignment: known robots and roles, and its leader among them as the leader."""
+    roles = {}
+    for a in msg.assignments:
+        if a.robot not in scenario.robot_names:
+            return f"assignment of {a.robot!r}, not a robot of this scenario"
+        problem = _enum_problem(f"role of {a.robot}", a.role, Role)
+        if problem:
+            return problem
+        roles[a.robot] = Role(a.role)
+    if roles.get(msg.leader) is not Role.LEADER:
+        return f"leader {msg.leader!r} is not assigned the leader role"
+    return None

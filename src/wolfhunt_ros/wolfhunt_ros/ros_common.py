@@ -5,6 +5,7 @@ from __future__ import annotations
 import importlib
 import sys
 import time
+from collections import Counter
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -75,6 +76,25 @@ def adapted_qos(infos: Sequence[TopicEndpointInfo], depth: int) -> QoSProfile:
         history=HistoryPolicy.KEEP_LAST, depth=depth,
         reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT,
         durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE)
+
+
+class InputGuard:
+    """Counts the messages a node rejects, and warns of them (throttled)."""
+
+    def __init__(self, node: Node, throttle_sec: float = 5.0) -> None:
+        self.node = node
+        self.throttle_sec = throttle_sec
+        self.rejected: Counter[str] = Counter()
+
+    def accepts(self, topic: str, problem: str | None) -> bool:
+        """Tell whether a message on ``topic`` with ``problem`` (or ``None``) may be used."""
+        if problem is None:
+            return True
+        self.rejected[topic] += 1
+        self.node.get_logger().warn(
+            f"rejected a message on {topic}: {problem} ({self.rejected[topic]} so far)",
+            throttle_duration_sec=self.throttle_sec)
+        return False
 
 
 @dataclass(frozen=True)

@@ -13,13 +13,14 @@ from rclpy.node import Node
 
 from wolfhunt_msgs.msg import RoleArray, WorldState
 
-from ..convert import role_array_msg, snapshot_from_msg
+from ..convert import role_array_msg, snapshot_from_msg, state_problem
 from ..core.engine import Coordinator
 from ..core.wsa import convergence_distance
 from ..ros_common import (
     COMMON_PARAMS,
     LATCHED_QOS,
     STREAM_QOS,
+    InputGuard,
     declare_parameters,
     run_node,
     scenario_from_params,
@@ -38,6 +39,7 @@ class CoordinatorNode(Node):
         self.finished = False
         self.scenario = scenario_from_params(declare_parameters(self, COMMON_PARAMS))
         self.coordinator = Coordinator(self.scenario)
+        self.guard = InputGuard(self)
         self.d_conv = convergence_distance(self.scenario.workspace,
                                            self.scenario.wsa.convergence)
         self.last_step = -1
@@ -46,6 +48,8 @@ class CoordinatorNode(Node):
         self.get_logger().info("coordinator ready")
 
     def _on_state(self, msg: WorldState) -> None:
+        if not self.guard.accepts(STATE_TOPIC, state_problem(msg, self.scenario)):
+            return
         if msg.finished:
             self.finished = True
             return

@@ -4,6 +4,10 @@ On every world state it computes the robot's APF velocity; on a decision state, 
 virtual target under the role the coordinator assigned. It answers each state with a
 ``HunterCommand`` (the step it answers, the velocity, the virtual target) on
 ``/<robot>/command`` and the velocity alone as a ``Twist`` on ``/<robot>/cmd_vel``.
+
+Safety: a state, roles or command that fails its check (non-finite values, poses outside
+the workspace, unknown robots or roles) is rejected with a throttled warning; when no world
+state has come for ``pose_timeout`` seconds, the hunter commands a stop (a zero ``Twist``).
 """
 
 from __future__ import annotations
@@ -20,7 +24,9 @@ from wolfhunt_msgs.msg import HunterCommand, RoleArray, WorldState
 from ..convert import (
     hunter_command_msg,
     roles_from_msg,
+    roles_problem,
     snapshot_from_msg,
+    state_problem,
     twist_from_velocity,
 )
 from ..core.hunter import HunterBrain
@@ -30,6 +36,7 @@ from ..ros_common import (
     COMMON_PARAMS,
     LATCHED_QOS,
     STREAM_QOS,
+    InputGuard,
     ParamDef,
     ParameterError,
     declare_parameters,
@@ -47,6 +54,9 @@ HUNTER_PARAMS = (
     ParamDef("roles_timeout", 2.0, "Seconds a decision waits for the coordinator's roles of "
              "the iteration before it goes on with the last roles it has (or holds its "
              "position if it never had any).", low=0.0, high=3600.0, read_only=False),
+    ParamDef("pose_timeout", 1.0, "Seconds without a world state after which the hunter "
+             "commands a stop (a zero Twist on cmd_vel): the world is gone, or silent.",
+             low=0.01, high=3600.0, read_only=False),
 )
 
 
@@ -65,25 +75,33 @@ class HunterNode(Node):
                 f"(one of {', '.join(self.scenario.robot_names)})")
         self.robot = robot
         self.brain = HunterBrain(self.scenario, robot, self.scenario.seed)
+        self.guard = InputGuard(self)
         self.roles: RoleState | None = None
         self.roles_iteration = -1
         self._pending: WorldState | None = None
         self._pending_since = 0.0
         self._answered: tuple[int, HunterCommand] | None = None
+        self._state_at: float | None = None  # when the last world state arrived
+        self._moving = False  # whether the last cmd_vel asked for motion
         self.command_pub = self.create_publisher(HunterCommand, f"/{robot}/command", STREAM_QOS)
         self.cmd_vel_pub = self.create_publisher(Twist, f"/{robot}/cmd_vel", COMMAND_QOS)
         self.create_subscription(WorldState, STATE_TOPIC, self._on_state, STREAM_QOS)
         self.create_subscription(RoleArray, ROLES_TOPIC, self._on_roles, LATCHED_QOS)
-        self.create_timer(0.05, self._check_roles_timeout)
+        self.create_timer(0.05, self._on_watchdog)
         self.get_logger().info(f"hunter {robot} ready (seed {self.scenario.seed})")
 
     def _on_roles(self, msg: RoleArray) -> None:
+        if not self.guard.accepts(ROLES_TOPIC, roles_problem(msg, self.scenario)):
+            return
         self.roles = roles_from_msg(msg)
         self.roles_iteration = msg.iteration
         if self._pending is not None and self._pending.iteration <= msg.iteration:
             self._answer(self._pending)
 
     def _on_state(self, msg: WorldState) -> None:
+        if not self.guard.accepts(STATE_TOPIC, state_problem(msg, self.scenario)):
+            return
+        self._state_at = time.monotonic()
         if msg.finished:
             if not self.finished:
                 self.get_logger().info("the hunt is over")
@@ -97,9 +115,15 @@ class HunterNode(Node):
             return
         self._answer(msg)
 
-    def _check_roles_timeout(self) -> None:
+    def _on_watchdog(self) -> None:
+        now = time.monotonic()
+        pose_timeout = self.get_parameter("pose_timeout").value
+        if self._moving and self._state_at is not None and now - self._state_at > pose_timeout:
+            self.get_logger().warn(f"no world state for {pose_timeout:g} s: commanding a stop")
+            self.cmd_vel_pub.publish(Twist())
+            self._moving = False
         timeout = self.get_parameter("roles_timeout").value
-        if self._pending is not None and time.monotonic() - self._pending_since > timeout:
+        if self._pending is not None and now - self._pending_since > timeout:
             self.get_logger().warn(
                 f"no roles for iteration {self._pending.iteration} after {timeout:g} s: "
                 + ("keeping the last roles" if self.roles else "holding position"))
@@ -108,10 +132,6 @@ class HunterNode(Node):
     def _answer(self, msg: WorldState) -> None:
         self._pending = None
         snapshot = snapshot_from_msg(msg)
-        if tuple(snapshot.names) != self.scenario.robot_names:
-            self.get_logger().error("the world's robots differ from this config's; ignoring",
-                                    throttle_duration_sec=5.0)
-            return
         if snapshot.decision or self.brain.decision is None:
             if self.roles is None:
                 position = snapshot.positions[self.brain.index]
@@ -127,6 +147,7 @@ class HunterNode(Node):
         self._answered = (snapshot.step, command)
         self.command_pub.publish(command)
         self.cmd_vel_pub.publish(twist_from_velocity(velocity))
+        self._moving = velocity != (0.0, 0.0)
 
 
 def main(args: list[str] | None = None) -> int:

@@ -36,11 +36,13 @@ from wolfhunt_msgs.msg import HunterCommand, HuntStatus, WorldState
 
 from ..convert import (
     StateSnapshot,
+    command_problem,
     decision_from_command,
     header,
     point_msg,
     pose_from_point,
     sim_time,
+    twist_problem,
     velocity_from_twist,
     world_state_msg,
 )
@@ -56,6 +58,7 @@ from ..ros_common import (
     COMMON_PARAMS,
     LATCHED_QOS,
     STREAM_QOS,
+    InputGuard,
     ParamDef,
     declare_parameters,
     run_node,
@@ -112,6 +115,7 @@ class WorldNode(Node):
         self.lockstep = self.values["mode"] == "lockstep"
         self.teleop = self.values["prey"] == "teleop"
         self.world = World(self.scenario, self.scenario.seed)
+        self.guard = InputGuard(self)
         names = self.world.names
         self.active = dict.fromkeys(names, True)
         self.answers: dict[str, HunterCommand] = {}
@@ -160,7 +164,8 @@ class WorldNode(Node):
     # -- inputs -------------------------------------------------------------------------
 
     def _on_command(self, msg: HunterCommand) -> None:
-        if msg.robot not in self.active:
+        if msg.robot not in self.active or not self.guard.accepts(
+                robot_topic(msg.robot, "command"), command_problem(msg)):
             return
         if not self.active[msg.robot]:
             self.get_logger().info(f"{msg.robot} answers again: active")
@@ -174,6 +179,8 @@ class WorldNode(Node):
             self.answers[msg.robot] = msg
 
     def _on_cmd_vel(self, name: str, msg: Twist) -> None:
+        if not self.guard.accepts(robot_topic(name, "cmd_vel"), twist_problem("cmd_vel", msg)):
+            return
         vx, vy = velocity_from_twist(msg)
         self.cmd_vel[name] = (vx, vy, time.monotonic())
 
@@ -183,6 +190,8 @@ class WorldNode(Node):
             self.recorder_ready = True
 
     def _on_target_cmd(self, msg: Twist) -> None:
+        if not self.guard.accepts(TARGET_CMD_TOPIC, twist_problem("cmd_vel", msg)):
+            return
         vx, vy = velocity_from_twist(msg)
         self.target_cmd = (vx, vy, time.monotonic())
 
