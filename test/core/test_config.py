@@ -113,3 +113,32 @@ def test_unreadable_and_malformed_files(tmp_path):
     bad.write_text("- 1\n- 2\n")
     with pytest.raises(ConfigError, match="expected a mapping"):
         load_scenario(bad)
+
+
+HUNT_CASES = [
+    (("strategy",), "greedy", "strategy", "not a known strategy"),
+    (("strategy",), 3, "strategy", "not a known strategy"),
+    (("prey",), {"motion": "teleport"}, "prey.motion", "not a known choice"),
+    (("prey",), {"speed_ratio": 0.0}, "prey.speed_ratio", "out of range"),
+    (("prey",), {"flee_distance": -1.0}, "prey.flee_distance", "out of range"),
+    (("target", "start"), [], "target.start", "expected a point"),
+]
+
+
+@pytest.mark.parametrize(("path", "value", "field", "words"), HUNT_CASES,
+                         ids=[f"{c[2]}:{c[3]}" for c in HUNT_CASES])
+def test_bad_strategy_and_prey_fields(paper_dict, path, value, field, words):
+    with pytest.raises(ConfigError) as info:
+        scenario_from_dict(edit(paper_dict, path, value))
+    assert info.value.field_path == field
+    assert words in info.value.problem
+    assert info.value.allowed
+
+
+def test_strategy_and_prey_model_from_the_file(paper_dict):
+    data = edit(edit(paper_dict, ("strategy",), "no-apf"), ("prey",),
+                {"motion": "evasive", "speed_ratio": 0.5})
+    scenario = scenario_from_dict(data)
+    assert scenario.strategy == "no-apf"
+    assert (scenario.prey.motion, scenario.prey.speed_ratio) == ("evasive", 0.5)
+    assert scenario_from_dict(scenario_to_dict(scenario)) == scenario

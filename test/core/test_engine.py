@@ -11,7 +11,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from wolfhunt_ros import sim_cli
-from wolfhunt_ros.core.config import default_scenario_path, load_scenario
+from wolfhunt_ros.core.config import default_scenario_path, load_scenario, with_hunt_overrides
 from wolfhunt_ros.core.engine import run
 from wolfhunt_ros.core.hunter import HunterBrain
 from wolfhunt_ros.core.io import read_jsonl
@@ -106,7 +106,8 @@ def test_cli_writes_summary_and_trace_matching_the_library(paper, tmp_path, caps
 
 @pytest.mark.parametrize("argv", [["--seed", "-3"], ["--max-iterations", "0"],
                                   ["--seed", "x"], ["--config", "/nonexistent.yaml"],
-                                  ["--bogus"]])
+                                  ["--bogus"], ["--strategy", "greedy"],
+                                  ["--prey", "teleport"], ["--prey-speed-ratio", "0"]])
 def test_cli_bad_input_exits_2_with_a_message(argv, capsys):
     with pytest.raises(SystemExit) as info:
         raise SystemExit(sim_cli.main(argv))
@@ -129,3 +130,12 @@ def test_cli_runs_a_scenario_without_obstacles(tmp_path, capsys):
     assert sim_cli.main(["--config", str(config), "--summary", str(summary)]) == 0
     assert json.loads(summary.read_text())["min_obstacle_clearance"] is None
     assert "min obstacle clearance n/a" in capsys.readouterr().out
+
+
+def test_cli_strategy_and_prey_options_match_the_library(paper, tmp_path):
+    summary = tmp_path / "s.json"
+    argv = ["--seed", "2", "--strategy", "no-antagonists", "--prey", "evasive",
+            "--prey-speed-ratio", "0.5", "--summary", str(summary)]
+    assert sim_cli.main(argv) == 0
+    scenario = with_hunt_overrides(paper, "no-antagonists", "evasive", 0.5)
+    assert json.loads(summary.read_text()) == run(scenario, 2).summary

@@ -5,9 +5,10 @@ from __future__ import annotations
 import pytest
 from rclpy.parameter import Parameter
 
+from wolfhunt_ros.core.config import ConfigError, default_scenario_path, load_scenario
 from wolfhunt_ros.nodes.hunter import HunterNode
 from wolfhunt_ros.nodes.world import WorldNode
-from wolfhunt_ros.ros_common import ParameterError
+from wolfhunt_ros.ros_common import ParameterError, scenario_from_params
 
 
 def test_run_time_change_out_of_range_is_refused_and_the_old_value_kept(ros_context):
@@ -34,3 +35,15 @@ def test_run_time_change_out_of_range_is_refused_and_the_old_value_kept(ros_cont
 def test_bad_start_up_value_is_refused_with_a_reason(ros_context, node, params, words):
     with pytest.raises(ParameterError, match=words):
         node(context=ros_context, parameter_overrides=params)
+
+
+def test_a_config_with_several_prey_is_refused_by_the_graph(tmp_path):
+    config = tmp_path / "two.yaml"
+    config.write_text(default_scenario_path().read_text().replace(
+        "start: [9.0, 11.5]", "start: [[9.0, 11.5], [3.0, 17.0]]").replace(
+        "robots:\n", "robots:\n  - {name: robot_5, start: [1.0, 1.0]}\n"
+                     "  - {name: robot_6, start: [2.0, 1.0]}\n"))
+    assert len(load_scenario(config).target.starts) == 2
+    with pytest.raises(ConfigError, match="the node graph hunts one") as info:
+        scenario_from_params({"config": str(config), "seed": -1, "max_iterations": 0})
+    assert info.value.field_path == "target.start"

@@ -155,10 +155,18 @@ def declare_parameters(node: Node, defs: Sequence[ParamDef]) -> dict[str, Any]:
 
 
 def scenario_from_params(values: dict[str, Any]) -> Scenario:
-    """The scenario the ``config``, ``seed`` and ``max_iterations`` parameters name."""
-    return with_overrides(load_scenario(values["config"] or default_scenario_path()),
-                          values["seed"] if values["seed"] >= 0 else None,
-                          values["max_iterations"] or None, ("seed", "max_iterations"))
+    """The scenario the ``config``, ``seed`` and ``max_iterations`` parameters name.
+
+    The node graph hunts a single prey: a config with several is refused.
+    """
+    scenario = with_overrides(load_scenario(values["config"] or default_scenario_path()),
+                              values["seed"] if values["seed"] >= 0 else None,
+                              values["max_iterations"] or None, ("seed", "max_iterations"))
+    if len(scenario.target.starts) > 1:
+        raise ConfigError("target.start", f"{len(scenario.target.starts)} prey: the node "
+                          "graph hunts one (several prey run headless, in wolfhunt-sim)",
+                          "a single start [x, y]")
+    return scenario
 
 
 def run_node(factory: Callable[[], Node], args: Sequence[str] | None = None) -> int:

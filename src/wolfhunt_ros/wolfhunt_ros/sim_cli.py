@@ -3,13 +3,22 @@
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import sys
 from collections.abc import Sequence
 from typing import NoReturn
 
-from .core.config import ConfigError, default_scenario_path, load_scenario, with_overrides
+from .core.config import (
+    ConfigError,
+    PreyParams,
+    default_scenario_path,
+    load_scenario,
+    with_hunt_overrides,
+    with_overrides,
+)
 from .core.engine import run
 from .core.io import write_json, write_jsonl
+from .core.strategy import STRATEGIES
 
 EXIT_BAD_INPUT = 2
 
@@ -29,9 +38,21 @@ def _parser() -> argparse.ArgumentParser:
     parser.add_argument("--max-iterations", type=int,
                         help="iteration limit (overrides the file's max_iterations; it is "
                         "also the max_iteration of eq. 7)")
+    add_hunt_options(parser)
     parser.add_argument("--summary", help="write the run's summary here (JSON)")
     parser.add_argument("--trace", help="write one line per iteration here (JSON Lines)")
     return parser
+
+
+def add_hunt_options(parser: argparse.ArgumentParser) -> None:
+    """``--strategy``, ``--prey`` and ``--prey-speed-ratio``: overrides of the config's."""
+    prey_field = {f.name: f for f in dataclasses.fields(PreyParams)}
+    parser.add_argument("--strategy", help="hunting strategy (overrides the file's "
+                        f"strategy): {', '.join(STRATEGIES)}")
+    parser.add_argument("--prey", help="the prey's motion (overrides the file's "
+                        f"prey.motion): {', '.join(prey_field['motion'].metadata['choices'])}")
+    parser.add_argument("--prey-speed-ratio", type=float, help="evasive prey's speed as a "
+                        "fraction of robot.max_speed (overrides the file's prey.speed_ratio)")
 
 
 def _number(value: object) -> str:
@@ -55,8 +76,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Entry point; returns the exit code (0 run completed, 2 bad input)."""
     args = _parser().parse_args(argv)
     try:
-        scenario = with_overrides(load_scenario(args.config or default_scenario_path()),
-                                  args.seed, args.max_iterations)
+        scenario = with_hunt_overrides(
+            with_overrides(load_scenario(args.config or default_scenario_path()), args.seed,
+                           args.max_iterations),
+            args.strategy, args.prey, args.prey_speed_ratio)
     except ConfigError as exc:
         print(f"wolfhunt-sim: error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT

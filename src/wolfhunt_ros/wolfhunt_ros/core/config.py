@@ -2,8 +2,10 @@
 
 A scenario file is YAML. Five keys are fixed so that scenario files written elsewhere work
 (``workspace``, ``target``, ``robots``, ``obstacles``, ``seed``); the algorithm's parameters
-live in the sections ``wsa``, ``apf``, ``robot``, ``timing`` and ``capture``, plus the
-top-level ``max_iterations``. Every parameter is described once, in the ``metadata`` of its
+live in the sections ``wsa``, ``apf``, ``robot``, ``timing``, ``capture`` and ``prey``, plus
+the top-level ``max_iterations`` and ``strategy`` (a name of
+:data:`~wolfhunt_ros.core.strategy.STRATEGIES`). ``target.start`` is one point, or a list
+of points for several prey. Every parameter is described once, in the ``metadata`` of its
 dataclass field (paper symbol, unit, range, meaning, why the default): the validator, the
 README's parameter table and the ROS parameter descriptors are all derived from it.
 
@@ -21,6 +23,8 @@ from pathlib import Path
 from typing import Any
 
 import yaml
+
+from .strategy import DEFAULT_STRATEGY, STRATEGIES
 
 
 class ConfigError(ValueError):
@@ -264,6 +268,36 @@ class CaptureParams:
 
 
 @dataclass(frozen=True)
+class PreyParams:
+    """How the prey moves (section 4, and an evasive prey beyond the paper)."""
+
+    motion: str = param(
+        "random",
+        choices=("random", "evasive"),
+        description="random: the paper's random walk (section 4); evasive: the prey flees "
+        "the hunters within flee_distance (an APF away from them) at speed_ratio x "
+        "robot.max_speed, and walks randomly when none is that near",
+        why="the paper's prey",
+    )
+    speed_ratio: float = param(
+        0.8,
+        unit="-",
+        bound=POSITIVE,
+        description="evasive prey: its speed as a fraction of robot.max_speed",
+        why="a prey slower than a hunter, but faster than the random walk (0.8 x 2 = 1.6 "
+        "units/s against about 0.77)",
+    )
+    flee_distance: float = param(
+        5.0,
+        unit="units",
+        bound=POSITIVE,
+        description="evasive prey: influence distance of a hunter's repulsion on the prey, "
+        "from the prey to the hunter's body",
+        why="2.5 x the capture radius: the prey reacts before a pack can close its ring",
+    )
+
+
+@dataclass(frozen=True)
 class Workspace:
     """The rectangular workspace."""
 
@@ -305,10 +339,15 @@ class RobotSpec:
 
 @dataclass(frozen=True)
 class TargetSpec:
-    """The prey's start and random-walk amplitude."""
+    """The prey's start (one per prey) and random-walk amplitude."""
 
-    start: tuple[float, float]
+    starts: tuple[tuple[float, float], ...]
     max_step: float = 1.0
+
+    @property
+    def start(self) -> tuple[float, float]:
+        """The first prey's start (the only one in the paper's single-prey hunt)."""
+        return self.starts[0]
 
 
 @dataclass(frozen=True)
@@ -326,6 +365,8 @@ class Scenario:
     robot: RobotParams = field(default_factory=RobotParams)
     timing: TimingParams = field(default_factory=TimingParams)
     capture: CaptureParams = field(default_factory=CaptureParams)
+    prey: PreyParams = field(default_factory=PreyParams)
+    strategy: str = DEFAULT_STRATEGY
 
     @property
     def robot_names(self) -> tuple[str, ...]:
@@ -349,8 +390,10 @@ PARAM_SECTIONS: dict[str, type] = {
     "robot": RobotParams,
     "timing": TimingParams,
     "capture": CaptureParams,
+    "prey": PreyParams,
 }
-TOP_LEVEL_KEYS = ("workspace", "target", "robots", "obstacles", "seed", "max_iterations")
+TOP_LEVEL_KEYS = ("workspace", "target", "robots", "obstacles", "seed", "max_iterations",
+                  "strategy")
 MAX_ITERATIONS_BOUND = Bound(1.0, 1_000_000.0)
 SEED_BOUND = Bound(0.0, float(2**62))
 NAME_ALLOWED = "a non-empty ROS name: a letter, then letters, digits or '_'"
@@ -417,6 +460,24 @@ def _section(cls: type, value: Any, path: str) -> Any:
     return cls(**kwargs)
 
 
+def _starts(value: Any) -> tuple[tuple[float, float], ...]:
+    """``target.start``: one point ``[x, y]``, or a non-empty list of points."""
+    if isinstance(value, Sequence) and not isinstance(value, str) and value \
+            and all(isinstance(v, Sequence) and not isinstance(v, str) for v in value):
+        return tuple(_point(v, f"target.start[{i}]") for i, v in enumerate(value))
+    if isinstance(value, Sequence) and not isinstance(value, str) and value \
+            and any(isinstance(v, Sequence) and not isinstance(v, str) for v in value):
+        raise ConfigError("target.start", f"mixes points and numbers: {value!r}",
+                          "one point [x, y], or a list of points [[x, y], ...]")
+    return (_point(value, "target.start"),)
+
+
+def _strategy(value: Any, path: str) -> str:
+    if not isinstance(value, str) or value not in STRATEGIES:
+        raise ConfigError(path, f"{value!r} is not a known strategy", ", ".join(STRATEGIES))
+    return value
+
+
 def _check_name(name: Any, path: str) -> str:
     if not isinstance(name, str) or not name or not name[0].isalpha() or not all(
         ch.isalnum() or ch == "_" for ch in name
@@ -469,10 +530,12 @@ def scenario_from_dict(data: Any) -> Scenario:
 
     target_raw = _mapping(_required(data, "target", ""), "target", ["start", "max_step"])
     target = TargetSpec(
-        _point(_required(target_raw, "start", "target"), "target.start"),
+        _starts(_required(target_raw, "start", "target")),
         _number(target_raw.get("max_step", 1.0), "target.max_step", Bound(0.0, None)),
     )
-    check_free(target.start, "target.start", 0.0)
+    for i, start in enumerate(target.starts):
+        check_free(start, "target.start" if len(target.starts) == 1 else f"target.start[{i}]",
+                   0.0)
 
     robots_raw = _required(data, "robots", "")
     if not isinstance(robots_raw, list) or not robots_raw:
@@ -505,7 +568,10 @@ def scenario_from_dict(data: Any) -> Scenario:
                 for name, cls in PARAM_SECTIONS.items() if name != "robot"}
     scenario = Scenario(workspace=workspace, target=target, robots=tuple(robots),
                         obstacles=tuple(obstacles), seed=seed, max_iterations=max_iterations,
-                        robot=robot_params, **sections)
+                        robot=robot_params, strategy=_strategy(data.get("strategy",
+                                                                        DEFAULT_STRATEGY),
+                                                               "strategy"),
+                        **sections)
     _check_cross_fields(scenario)
     return scenario
 
@@ -513,10 +579,13 @@ def scenario_from_dict(data: Any) -> Scenario:
 def _check_cross_fields(scenario: Scenario) -> None:
     n = len(scenario.robots)
     wsa = scenario.wsa
-    if n < scenario.capture.min_hunters:
+    n_prey = len(scenario.target.starts)
+    needed = n_prey * scenario.capture.min_hunters
+    if n < needed:
+        prey = "" if n_prey == 1 else f" for each of {n_prey} prey"
         raise ConfigError("robots", f"{n} robots cannot make a capture that needs "
-                          f"capture.min_hunters = {scenario.capture.min_hunters}",
-                          f"at least {scenario.capture.min_hunters} robots")
+                          f"capture.min_hunters = {scenario.capture.min_hunters}{prey}",
+                          f"at least {needed} robots")
     if wsa.antagonism > n / 2:
         raise ConfigError("wsa.antagonism", f"{wsa.antagonism!r} is out of range for "
                           f"N = {n} robots", f"a number in [1, N/2] = [1, {n / 2:g}]")
@@ -543,6 +612,29 @@ def with_overrides(scenario: Scenario, seed: int | None, max_iterations: int | N
     if max_iterations is not None:
         scenario = dataclasses.replace(scenario, max_iterations=_number(
             max_iterations, names[1], MAX_ITERATIONS_BOUND, integer=True))
+    return scenario
+
+
+def with_hunt_overrides(scenario: Scenario, strategy: str | None, motion: str | None,
+                        speed_ratio: float | None,
+                        names: tuple[str, str, str] = ("--strategy", "--prey",
+                                                       "--prey-speed-ratio")) -> Scenario:
+    """The scenario with a command line's strategy and prey model (``None``: keep)."""
+    if strategy is not None:
+        scenario = dataclasses.replace(scenario, strategy=_strategy(strategy, names[0]))
+    prey: dict[str, Any] = {}
+    if motion is not None:
+        prey["motion"] = motion
+    if speed_ratio is not None:
+        prey["speed_ratio"] = speed_ratio
+    if prey:
+        current = dataclasses.asdict(scenario.prey)
+        try:
+            params = _section(PreyParams, {**current, **prey}, "prey")
+        except ConfigError as exc:
+            option = names[1] if exc.field_path == "prey.motion" else names[2]
+            raise ConfigError(option, exc.problem, exc.allowed) from None
+        scenario = dataclasses.replace(scenario, prey=params)
     return scenario
 
 
@@ -581,7 +673,9 @@ def default_scenario_path() -> Path:
 def scenario_to_dict(scenario: Scenario) -> dict[str, Any]:
     """The scenario as plain data, in the file's layout (round-trips through the loader)."""
     data = dataclasses.asdict(scenario)
-    data["target"]["start"] = list(scenario.target.start)
+    starts = [list(start) for start in scenario.target.starts]
+    data["target"] = {"start": starts[0] if len(starts) == 1 else starts,
+                      "max_step": scenario.target.max_step}
     data["robots"] = [{"name": r.name, "start": list(r.start)} for r in scenario.robots]
     data["obstacles"] = [{"center": list(o.center), "radius": o.radius}
                          for o in scenario.obstacles]

@@ -2,16 +2,25 @@
 
 One iteration (one decision period) runs, in this order:
 
-1. the roles are assigned from the current state (leader election by fitness);
+1. the roles are assigned from the current state (leader election by fitness; with
+   several prey, first the hunters are allocated to them, :mod:`~wolfhunt_ros.core.packs`);
 2. every robot decides its virtual target under its role;
-3. the state and the decisions are written to the trace; if the prey is captured in this
-   state, or the iteration limit is reached, the run ends here;
-4. ``steps_per_iteration`` control steps: every robot's APF velocity toward its virtual
-   target, integrated by the world;
-5. the prey takes its random-walk step.
+3. the state and the decisions are written to the trace; a prey encircled in this state is
+   caught; if every prey is caught, or the iteration limit is reached, the run ends here;
+4. ``steps_per_iteration`` control steps: every robot's velocity toward its virtual
+   target (the APF, unless the strategy has no repulsion), integrated by the world;
+5. every prey still hunted takes its step (random walk, or flight when evasive).
 
 The node graph runs the same steps in separate processes and reproduces this loop's trace
 exactly.
+
+With several prey, each trace line also has ``targets`` (every prey's position),
+``caught`` (per prey, the iteration it was caught at, or ``null``), ``leaders`` (per prey,
+its pack's leader, ``null`` once caught) and, per robot, ``prey`` (the index of its prey);
+``target`` and ``leader`` are those of the first pack. The summary also has ``prey``, one
+``{captured, capture_iteration, capture_position, encircling}`` per prey; its top-level
+``captured`` means every prey was caught, and ``capture_iteration``, ``capture_position``
+and ``encircling`` describe the last capture. With one prey both are as they always were.
 """
 
 from __future__ import annotations
@@ -23,9 +32,11 @@ from typing import Any
 
 import numpy as np
 
-from .apf import Array, apf_velocity
+from .apf import Array
 from .config import Scenario
-from .hunter import HunterBrain
+from .hunter import HunterBrain, command_velocity
+from .packs import Packs, allocate
+from .strategy import STRATEGIES
 from .world import CaptureResult, World
 from .wsa import Decision, Point, RoleState, assign_roles
 
@@ -65,14 +76,16 @@ def summarize(world: World, seed: int, capture: CaptureResult,
     """The run's summary, in the format of ``wolfhunt-sim --summary``.
 
     ``complete`` is false for a run that was stopped before capture or its iteration
-    limit; its other fields then describe the run up to where it stopped.
+    limit; its other fields then describe the run up to where it stopped. With several
+    prey, the capture fields come from the world's record of each prey (``capture`` is
+    not used): see the module's documentation.
     """
     metrics = world.metrics
 
     def finite(value: float) -> float | None:
         return value if math.isfinite(value) else None
 
-    return {
+    summary: dict[str, Any] = {
         "captured": capture.captured,
         "capture_iteration": world.iteration if capture.captured else None,
         "capture_position": _xy(world.target) if capture.captured else None,
@@ -85,21 +98,72 @@ def summarize(world: World, seed: int, capture: CaptureResult,
         "seed": seed,
         "complete": complete,
     }
+    if len(world.targets) > 1:
+        prey = [{"captured": caught is not None, "capture_iteration": caught,
+                 "capture_position": _xy(world.targets[k]) if caught is not None else None,
+                 "encircling": list(world.encircling[k])}
+                for k, caught in enumerate(world.caught)]
+        done = all(caught is not None for caught in world.caught)
+        last = max(range(len(prey)), key=lambda k: (world.caught[k] or 0, k))
+        summary.update(captured=done,
+                       capture_iteration=prey[last]["capture_iteration"] if done else None,
+                       capture_position=prey[last]["capture_position"] if done else None,
+                       encircling=prey[last]["encircling"] if done else [], prey=prey)
+    return summary
+
+
+def pack_fields(world: World, packs: Packs) -> dict[str, Any]:
+    """The trace fields of a hunt with several prey (module documentation)."""
+    return {"targets": [_xy(t) for t in world.targets], "caught": list(world.caught),
+            "leaders": [r.leader if r is not None else None for r in packs.roles]}
 
 
 class Coordinator:
-    """Role assignment that remembers the previous iteration's roles."""
+    """Allocation and role assignment that remember the previous iteration's."""
 
     def __init__(self, scenario: Scenario) -> None:
         self.scenario = scenario
-        self.roles: RoleState | None = None
+        self.packs: Packs | None = None
+        self._allocated_for: tuple[tuple[str, ...], tuple[bool, ...]] | None = None
+
+    @property
+    def roles(self) -> RoleState | None:
+        """The first pack's roles of the last assignment (the roles, with one prey)."""
+        return self.packs.roles[0] if self.packs is not None else None
 
     def assign(self, names: Sequence[str], positions: Array, target: Point) -> RoleState:
-        """Elect the leader and balance the antagonists for the current state."""
+        """Elect the leader and balance the antagonists for the current state (one prey)."""
+        roles = self.assign_packs(names, positions, [target], [True]).roles[0]
+        assert roles is not None
+        return roles
+
+    def assign_packs(self, names: Sequence[str], positions: Array, targets: Sequence[Point],
+                     hunted: Sequence[bool]) -> Packs:
+        """Allocate the hunters to the hunted prey, then elect each pack's roles.
+
+        The allocation (:func:`~wolfhunt_ros.core.packs.allocate`) is kept until the
+        hunters or the hunted prey change; each pack's roles follow from its previous ones.
+        """
         points = [(float(p[0]), float(p[1])) for p in positions]
-        self.roles = assign_roles(names, points, target, self.roles,
-                                  self.scenario.wsa.antagonism)
-        return self.roles
+        key = (tuple(names), tuple(hunted))
+        if self.packs is None or key != self._allocated_for:
+            prey_of = allocate(names, points, targets, hunted)
+            self._allocated_for = key
+        else:
+            prey_of = dict(self.packs.prey_of)
+        strategy = STRATEGIES[self.scenario.strategy]
+        roles: list[RoleState | None] = []
+        for k, target in enumerate(targets):
+            members = [i for i, name in enumerate(names) if prey_of[name] == k]
+            if not members:
+                roles.append(None)
+                continue
+            previous = self.packs.roles[k] if self.packs is not None else None
+            roles.append(assign_roles([names[i] for i in members],
+                                      [points[i] for i in members], target, previous,
+                                      self.scenario.wsa.antagonism, strategy.antagonists))
+        self.packs = Packs(prey_of, tuple(roles))
+        return self.packs
 
 
 def run(scenario: Scenario, seed: int | None = None) -> RunResult:
@@ -111,19 +175,31 @@ def run(scenario: Scenario, seed: int | None = None) -> RunResult:
     obstacles = world.obstacles
     self_indices = np.arange(len(hunters), dtype=np.int64)
     trace: list[TraceLine] = []
+    several = len(world.targets) > 1
     while True:
-        roles = coordinator.assign(world.names, world.positions, world.target)
-        decisions = {h.name: h.decide(world.iteration, world.positions, world.target, roles)
-                     for h in hunters}
-        trace.append(trace_line(world.iteration, world.target, world.names, world.positions,
-                                roles, decisions))
-        capture = world.capture()
-        if capture.captured or world.iteration >= scenario.max_iterations:
-            return RunResult(summarize(world, seed, capture), trace)
+        hunted = [caught is None for caught in world.caught]
+        packs = coordinator.assign_packs(world.names, world.positions, world.targets, hunted)
+        decisions = {}
+        for hunter in hunters:
+            prey = packs.prey_of[hunter.name]
+            roles = packs.roles[prey]
+            assert roles is not None
+            decisions[hunter.name] = hunter.decide(world.iteration, world.positions,
+                                                   world.targets[prey], roles)
+        captures = [world.capture_pack(k, packs.members(k))
+                    for k, is_hunted in enumerate(hunted) if is_hunted]
+        line = trace_line(world.iteration, world.target, world.names, world.positions,
+                          packs.first, decisions)
+        if several:
+            line.update(pack_fields(world, packs))
+            for name, robot in line["robots"].items():
+                robot["prey"] = packs.prey_of[name]
+        trace.append(line)
+        if all(caught is not None for caught in world.caught) \
+                or world.iteration >= scenario.max_iterations:
+            return RunResult(summarize(world, seed, captures[0]), trace)
         targets = np.array([decisions[name].virtual_target for name in world.names])
         for _ in range(scenario.steps_per_iteration):
-            velocities = apf_velocity(world.positions, targets, self_indices, world.positions,
-                                      obstacles, scenario.apf, scenario.robot.radius,
-                                      scenario.robot.max_speed, scenario.control_period)
-            world.apply_velocities(velocities)
+            world.apply_velocities(command_velocity(scenario, world.positions, targets,
+                                                    self_indices, world.positions, obstacles))
         world.end_iteration()

@@ -14,20 +14,25 @@ MAX_TRIES = 10_000
 def random_scenario(
     seed: int,
     n_robots: int,
-    n_obstacles: int,
+    n_obstacles: int | tuple[int, int],
     size: float = 20.0,
     obstacle_radius: tuple[float, float] = (0.5, 1.0),
     base: Scenario | None = None,
+    n_prey: int = 1,
 ) -> Scenario:
-    """A ``size`` x ``size`` scenario with random obstacles, robots and prey start.
+    """A ``size`` x ``size`` scenario with random obstacles, robots and prey starts.
 
-    Obstacles do not overlap each other (their surfaces are at least one robot diameter
-    apart); every start keeps at least a body's clearance from every obstacle and every
-    other robot. Parameters other than the scene come from ``base`` (default: the
-    defaults), with ``wsa.antagonism`` clamped into ``[1, N/2]``.
+    ``n_obstacles`` is a count, or a range ``(low, high)`` (inclusive) the count is drawn
+    from first. Obstacles do not overlap each other (their surfaces are at least one robot
+    diameter apart); every start keeps at least a body's clearance from every obstacle and
+    every other start. Parameters other than the scene come from ``base`` (default: the
+    defaults), with ``wsa.antagonism`` clamped into ``[1, N/2]``. The scene depends only on
+    ``seed`` and the arguments.
     """
     rng = np.random.default_rng(seed)
-    defaults = base or Scenario(Workspace(0, 1, 0, 1), TargetSpec((0.5, 0.5)), (), ())
+    defaults = base or Scenario(Workspace(0, 1, 0, 1), TargetSpec(((0.5, 0.5),)), (), ())
+    if not isinstance(n_obstacles, int):
+        n_obstacles = int(rng.integers(n_obstacles[0], n_obstacles[1] + 1))
     body = defaults.robot.radius
     workspace = Workspace(0.0, size, 0.0, size)
 
@@ -53,7 +58,7 @@ def random_scenario(
 
     points: list[tuple[float, float]] = []
     tries = 0
-    while len(points) < n_robots + 1:
+    while len(points) < n_robots + n_prey:
         tries += 1
         if tries > MAX_TRIES:
             raise ValueError(f"could not place {n_robots} robots in {size} x {size}")
@@ -64,8 +69,9 @@ def random_scenario(
     wsa = WsaParams(**{**defaults.wsa.__dict__, "antagonism": antagonism})
     return Scenario(
         workspace=workspace,
-        target=TargetSpec(points[0], defaults.target.max_step),
-        robots=tuple(RobotSpec(f"robot_{i + 1}", p) for i, p in enumerate(points[1:])),
+        target=TargetSpec(tuple(points[:n_prey]), defaults.target.max_step),
+        robots=tuple(RobotSpec(f"robot_{i + 1}", p)
+                     for i, p in enumerate(points[n_prey:])),
         obstacles=tuple(obstacles),
         seed=seed,
         max_iterations=defaults.max_iterations,
@@ -74,4 +80,6 @@ def random_scenario(
         robot=defaults.robot,
         timing=defaults.timing,
         capture=defaults.capture,
+        prey=defaults.prey,
+        strategy=defaults.strategy,
     )

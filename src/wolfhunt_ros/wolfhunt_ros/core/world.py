@@ -1,4 +1,4 @@
-"""The world: robot physics, the prey's random walk, capture detection and metrics."""
+"""The world: robot physics, the prey (one or several), capture detection and metrics."""
 
 from __future__ import annotations
 
@@ -9,6 +9,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from .apf import repulsion_magnitude
 from .config import Obstacle, Scenario, Workspace
 from .rng import agent_generator
 from .wsa import Point
@@ -17,6 +18,15 @@ Array = NDArray[np.float64]
 PREY_NAME = "target"
 PREY_RESAMPLES = 16
 """Random-walk draws tried per iteration before the prey stays where it is."""
+FLEE_TURN = math.pi / 8
+"""Turn between the headings an evasive prey tries when its flight is blocked."""
+FLEE_TURNS = 4
+"""Turns tried on each side (up to ±π/2 off the flight direction) before it stays."""
+
+
+def prey_name(index: int) -> str:
+    """The name (and random stream) of prey ``index``: ``target``, ``target_2``, ..."""
+    return PREY_NAME if index == 0 else f"{PREY_NAME}_{index + 1}"
 
 
 def obstacle_array(obstacles: Sequence[Obstacle]) -> Array:
@@ -57,19 +67,72 @@ class RandomWalkPrey:
     ``PREY_RESAMPLES`` times, after which the prey stays put for this iteration.
     """
 
-    def __init__(self, scenario: Scenario, seed: int) -> None:
+    def __init__(self, scenario: Scenario, seed: int, name: str = PREY_NAME) -> None:
         self._workspace = scenario.workspace
         self._obstacles = scenario.obstacles
         self._max_step = scenario.target.max_step
-        self._generator = agent_generator(seed, PREY_NAME)
+        self._generator = agent_generator(seed, name)
 
-    def step(self, position: Point) -> Point:
-        """The prey's position after one iteration."""
+    def step(self, position: Point, hunters: Array | None = None) -> Point:
+        """The prey's position after one iteration (``hunters`` is not looked at)."""
         ws = self._workspace
         for _ in range(PREY_RESAMPLES):
             mu = self._generator.uniform(-1.0, 1.0, 2).tolist()
             candidate = (_reflect(position[0] + self._max_step * mu[0], ws.x_min, ws.x_max),
                          _reflect(position[1] + self._max_step * mu[1], ws.y_min, ws.y_max))
+            if not in_obstacle(candidate, self._obstacles):
+                return candidate
+        return position
+
+
+class EvasivePrey(RandomWalkPrey):
+    """A prey that flees the hunters near it (beyond the paper; ``prey.motion: evasive``).
+
+    Its flight direction is the APF of the hunters alone: the sum over the hunters within
+    ``prey.flee_distance`` of the Khatib repulsion of eqs. 15/19 with unit gain,
+    ``(1/d - 1/ρ)/d² · (P - q)/‖P - q‖``, ``d`` the distance from the prey to the hunter's
+    body. Each iteration it covers ``prey.speed_ratio x robot.max_speed x decision_period``
+    in that direction, clipped to the workspace (so it slides along a wall). If the step
+    ends inside an obstacle it tries headings turned by ``±π/8``, ``±2π/8``, ... up to
+    ``±π/2`` (counter-clockwise first), and stays put if all are blocked. With no hunter
+    within ``flee_distance`` it takes the paper's random-walk step.
+    """
+
+    def __init__(self, scenario: Scenario, seed: int, name: str = PREY_NAME) -> None:
+        super().__init__(scenario, seed, name)
+        self._flee_distance = scenario.prey.flee_distance
+        self._robot_radius = scenario.robot.radius
+        self._step_length = (scenario.prey.speed_ratio * scenario.robot.max_speed
+                             * scenario.timing.decision_period)
+
+    def flight(self, position: Point, hunters: Array) -> tuple[float, float]:
+        """The hunters' repulsion on the prey at ``position`` (zero when none is near)."""
+        dx = position[0] - hunters[:, 0]
+        dy = position[1] - hunters[:, 1]
+        centre = np.sqrt(dx * dx + dy * dy)
+        magnitude = repulsion_magnitude(centre - self._robot_radius, self._flee_distance, 1.0)
+        safe = np.where(centre > 0.0, centre, 1.0)
+        ux = np.where(centre > 0.0, dx / safe, 1.0)  # a hunter on the prey pushes it along +x
+        uy = np.where(centre > 0.0, dy / safe, 0.0)
+        fx = fy = 0.0
+        for m, x, y in zip(magnitude.tolist(), ux.tolist(), uy.tolist(), strict=True):
+            fx += m * x
+            fy += m * y
+        return (fx, fy)
+
+    def step(self, position: Point, hunters: Array | None = None) -> Point:
+        """The prey's position after one iteration, fleeing ``hunters`` (rows x, y)."""
+        force = self.flight(position, hunters) if hunters is not None else (0.0, 0.0)
+        if force == (0.0, 0.0):
+            return super().step(position)
+        heading = math.atan2(force[1], force[0])
+        ws = self._workspace
+        for k in range(2 * FLEE_TURNS + 1):
+            angle = heading + FLEE_TURN * ((k + 1) // 2) * (1 if k % 2 else -1)
+            candidate = (min(max(position[0] + self._step_length * math.cos(angle), ws.x_min),
+                             ws.x_max),
+                         min(max(position[1] + self._step_length * math.sin(angle), ws.y_min),
+                             ws.y_max))
             if not in_obstacle(candidate, self._obstacles):
                 return candidate
         return position
@@ -148,19 +211,36 @@ class Metrics:
 
 
 class World:
-    """The physical state of a hunt: robot positions, the prey, time and metrics."""
+    """The physical state of a hunt: robot positions, the prey, time and metrics.
+
+    ``targets`` holds every prey's position (``target`` is the first, the paper's only
+    one); ``caught[k]`` is the iteration prey ``k`` was captured at, ``None`` while it is
+    hunted. A caught prey no longer moves.
+    """
 
     def __init__(self, scenario: Scenario, seed: int) -> None:
         self.scenario = scenario
         self.names = scenario.robot_names
         self.obstacles = obstacle_array(scenario.obstacles)
         self.positions: Array = np.array([r.start for r in scenario.robots], dtype=np.float64)
-        self.target: Point = scenario.target.start
+        self.targets: list[Point] = list(scenario.target.starts)
+        self.caught: list[int | None] = [None] * len(self.targets)
+        self.encircling: list[tuple[str, ...]] = [()] * len(self.targets)
         self.iteration = 0
         self.step = 0
-        self.prey = RandomWalkPrey(scenario, seed)
+        model = EvasivePrey if scenario.prey.motion == "evasive" else RandomWalkPrey
+        self.prey = [model(scenario, seed, prey_name(k)) for k in range(len(self.targets))]
         self.metrics = Metrics(self.names, self.obstacles, scenario.robot.radius)
         self.metrics.observe(self.positions)
+
+    @property
+    def target(self) -> Point:
+        """The first prey's position."""
+        return self.targets[0]
+
+    @target.setter
+    def target(self, position: Point) -> None:
+        self.targets[0] = position
 
     def apply_velocities(self, velocities: Array) -> None:
         """One control step: integrate the commanded velocities (rows in robot order)."""
@@ -171,9 +251,14 @@ class World:
         self.step += 1
 
     def end_iteration(self, random_prey: bool = True) -> None:
-        """Close the decision period: the prey takes its random-walk step (if it walks)."""
+        """Close the decision period: every prey still hunted takes its step.
+
+        ``random_prey`` false (a teleoperated prey) leaves the prey where it is.
+        """
         if random_prey:
-            self.target = self.prey.step(self.target)
+            for k, prey in enumerate(self.prey):
+                if self.caught[k] is None:
+                    self.targets[k] = prey.step(self.targets[k], self.positions)
         self.iteration += 1
 
     def move_target(self, velocity: tuple[float, float]) -> None:
@@ -193,6 +278,17 @@ class World:
         capture = self.scenario.capture
         return check_capture(self.target, self.names, self.positions, capture.radius,
                              capture.min_hunters)
+
+    def capture_pack(self, prey: int, members: Sequence[str]) -> CaptureResult:
+        """Check whether ``members`` encircle prey ``prey``; if they do, it is caught now."""
+        capture = self.scenario.capture
+        rows = [self.names.index(name) for name in members]
+        result = check_capture(self.targets[prey], members, self.positions[rows],
+                               capture.radius, capture.min_hunters)
+        if result.captured and self.caught[prey] is None:
+            self.caught[prey] = self.iteration
+            self.encircling[prey] = result.encircling
+        return result
 
     def best_cost(self) -> float:
         """The paper's best cost (Fig. 13): distance of the robot closest to the prey."""

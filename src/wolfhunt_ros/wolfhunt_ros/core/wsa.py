@@ -79,6 +79,7 @@ def assign_roles(
     target: Point,
     previous: RoleState | None,
     antagonism: float,
+    antagonists: bool = True,
 ) -> RoleState:
     """Elect the leader by fitness and keep the antagonist count in bounds.
 
@@ -88,7 +89,8 @@ def assign_roles(
     or a robot that joins) is a follower. Then, while there are more antagonists than
     allowed, the antagonist farthest from the target becomes a follower; while there are
     fewer, the follower nearest the target becomes an antagonist. Ties go to the robot
-    listed first.
+    listed first. Without ``antagonists`` (an ablation) the count is held at 0, so the
+    ex-leader becomes a follower.
     """
     if not names:
         raise ValueError("assign_roles needs at least one robot")
@@ -106,7 +108,7 @@ def assign_roles(
         roles[leader] = Role.ANTAGONIST
         leader = best
     roles[leader] = Role.LEADER
-    low, high = antagonist_bounds(len(names), antagonism)
+    low, high = antagonist_bounds(len(names), antagonism) if antagonists else (0, 0)
     order = list(names)
     while sum(r is Role.ANTAGONIST for r in roles.values()) > high:
         farthest = min((n for n in order if roles[n] is Role.ANTAGONIST), key=fit.__getitem__)

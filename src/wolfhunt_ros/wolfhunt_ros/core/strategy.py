@@ -1,0 +1,48 @@
+"""The hunting strategies, by name: the paper's method and the ablations that test it.
+
+A strategy is three choices, each answering one of the paper's claims when switched off:
+
+* ``antagonists``: whether the wolf swarm algorithm keeps its antagonists (section 3.1.2);
+  without them the ex-leader becomes a follower and the antagonist count is held at 0.
+* ``targeting``: where a robot's virtual target comes from: ``roles``, its role's rule
+  (eqs. 1-8, 17.a-c), or ``prey``, the prey's own position for every robot (direct
+  pursuit; roles are still elected, and written in the trace, but move nobody).
+* ``repulsion``: whether the APF repels (eqs. 12-16, 19, with the clearance guard); without
+  it a robot drives straight at its virtual target under the attraction alone (eq. 11)
+  saturated at ``v_max``, and may run into obstacles and other robots (counted as
+  collisions).
+
+The scenario's ``strategy`` key names one of :data:`STRATEGIES`; the default is ``paper``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Literal
+
+Targeting = Literal["roles", "prey"]
+
+
+@dataclass(frozen=True)
+class Strategy:
+    """A named hunting strategy."""
+
+    name: str
+    description: str
+    antagonists: bool
+    targeting: Targeting
+    repulsion: bool
+
+
+STRATEGIES: dict[str, Strategy] = {s.name: s for s in (
+    Strategy("paper", "the paper's method: WSA roles (leader, followers, antagonists) "
+             "choose the virtual targets, the APF drives to them", True, "roles", True),
+    Strategy("no-antagonists", "WSA + APF without antagonists: a leader and followers only "
+             "(the ex-leader becomes a follower)", False, "roles", True),
+    Strategy("pursuit", "no roles: every robot's virtual target is the prey itself, the "
+             "APF drives to it", False, "prey", True),
+    Strategy("no-apf", "WSA roles as in the paper, but no repulsion: each robot drives "
+             "straight at its virtual target (attraction alone, saturated)", True, "roles",
+             False),
+)}
+DEFAULT_STRATEGY = "paper"
