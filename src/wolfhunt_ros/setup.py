@@ -22,6 +22,7 @@ CONFIG_FILES = (
 # lib/wolfhunt_ros (see setup.cfg).
 CONSOLE_SCRIPTS = [
     'wolfhunt-sim = wolfhunt_ros.sim_cli:main',
+    'wolfhunt-experiments = wolfhunt_ros.experiments:main',
     'wolfhunt-demo = wolfhunt_ros.launcher:main',
     'world = wolfhunt_ros.nodes.world:main',
     'coordinator = wolfhunt_ros.nodes.coordinator:main',

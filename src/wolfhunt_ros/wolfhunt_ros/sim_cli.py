@@ -23,14 +23,16 @@ from .core.strategy import STRATEGIES
 EXIT_BAD_INPUT = 2
 
 
-class _Parser(argparse.ArgumentParser):
+class Parser(argparse.ArgumentParser):
+    """An argument parser whose usage errors exit with code 2 and a one-line message."""
+
     def error(self, message: str) -> NoReturn:  # noqa: D102 - argparse's own contract
         self.print_usage(sys.stderr)
         self.exit(EXIT_BAD_INPUT, f"{self.prog}: error: {message}\n")
 
 
 def _parser() -> argparse.ArgumentParser:
-    parser = _Parser(prog="wolfhunt-sim", description="Run one multi-robot hunt headless "
+    parser = Parser(prog="wolfhunt-sim", description="Run one multi-robot hunt headless "
                      "(wolf swarm roles + artificial potential field) and print its result.")
     parser.add_argument("--config", help="scenario YAML (default: the paper's scenario, "
                         "config/paper.yaml)")

@@ -1,0 +1,420 @@
+"""``wolfhunt-experiments``: Monte-Carlo evaluation of the strategies, headless.
+
+An experiment is a list of *sets*: one scenario file run over many seeds, or many random
+scenes (one run each, its seed the scene's), each with an optional prey model. Every run of
+a set is made with every strategy asked for, so the strategies are compared on the same
+scenes and seeds. The runs are spread over worker processes; each depends only on its
+scenario, strategy and seed, so the results do not depend on the number of workers.
+
+Written into ``--out`` (a new or empty folder), each file atomically:
+
+* ``runs.csv``: one row per run (:data:`COLUMNS`), in a fixed order;
+* ``summary.json``: the sets, and per set and strategy the capture rate with its 95%
+  Wilson interval, the median and p90 capture iteration, collisions, minimum clearances and
+  mean path length (:func:`aggregate`), the wall time, and ``complete``;
+* ``figures/*.png`` and, with ``--doc``, the results page (:mod:`wolfhunt_ros.report`).
+
+Interrupted (Ctrl-C, SIGTERM), it writes the runs finished so far with ``complete: false``
+in ``summary.json``, draws no figures, says so, and exits 1. Bad input exits 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import math
+import multiprocessing
+import os
+import signal
+import sys
+import time
+from collections.abc import Callable, Iterable, Iterator, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from types import FrameType
+from typing import Any
+
+import numpy as np
+from tqdm import tqdm
+
+from .core.config import (
+    ConfigError,
+    Scenario,
+    default_scenario_path,
+    load_scenario,
+    with_hunt_overrides,
+    with_overrides,
+)
+from .core.engine import run
+from .core.generate import random_scenario
+from .core.io import write_csv, write_json
+from .core.strategy import STRATEGIES
+from .report import write_doc, write_figures
+from .sim_cli import EXIT_BAD_INPUT, Parser
+
+EXIT_INTERRUPTED = 1
+COLUMNS = ("set", "scenario", "strategy", "seed", "robots", "obstacles", "prey_count",
+           "prey", "speed_ratio", "captured", "capture_iteration", "capture_x", "capture_y",
+           "iterations", "prey_captured", "collisions", "min_obstacle_clearance",
+           "min_robot_separation", "mean_path_length", "complete")
+"""The CSV's columns; the summary's fields, with ``mean_path_length`` the mean over robots."""
+
+
+@dataclass(frozen=True)
+class SetSpec:
+    """One set of runs: a scenario file over seeds, or random scenes (``config`` None)."""
+
+    name: str
+    config: str | None = None
+    seeds: int = 100
+    first_seed: int = 0
+    robots: int = 4
+    obstacles: tuple[int, int] = (6, 12)
+    size: float = 20.0
+    obstacle_radius: tuple[float, float] = (0.5, 1.0)
+    prey_count: int = 1
+    prey: str | None = None
+    speed_ratio: float | None = None
+    max_iterations: int | None = None
+
+    def describe(self) -> dict[str, Any]:
+        """The set as plain data, for the summary."""
+        data = dataclasses.asdict(self)
+        if self.config is not None:
+            for key in ("robots", "obstacles", "size", "obstacle_radius", "prey_count"):
+                del data[key]
+        return data
+
+    def runs(self) -> list[tuple[str, Scenario, int]]:
+        """Every run of the set: ``(scenario label, scenario, seed)``."""
+        base = with_hunt_overrides(
+            with_overrides(load_scenario(self.config or default_scenario_path()), None,
+                           self.max_iterations),
+            None, self.prey, self.speed_ratio)
+        seeds = range(self.first_seed, self.first_seed + self.seeds)
+        if self.config is not None:
+            return [(Path(self.config).stem, base, seed) for seed in seeds]
+        return [(f"random-{seed}", random_scenario(seed, self.robots, self.obstacles,
+                                                   self.size, self.obstacle_radius, base,
+                                                   self.prey_count), seed)
+                for seed in seeds]
+
+
+def results_preset() -> list[SetSpec]:
+    """The measurement of ``docs/results.md``: the paper's claims, baselines, beyond."""
+    paper = str(default_scenario_path())
+    return [
+        SetSpec("paper", paper, seeds=1000),
+        *(SetSpec(f"random-{n}", robots=n, seeds=200) for n in (4, 6, 8)),
+        *(SetSpec(f"paper-evasive-{r:g}", paper, seeds=200, prey="evasive", speed_ratio=r)
+          for r in (0.5, 0.8, 1.0)),
+        SetSpec("random-6-2prey", robots=6, prey_count=2, seeds=200),
+    ]
+
+
+PRESETS: dict[str, Callable[[], list[SetSpec]]] = {"results": results_preset}
+
+
+@dataclass(frozen=True)
+class Job:
+    """One run: a scenario of a set, under one strategy, with one seed."""
+
+    set_name: str
+    label: str
+    scenario: Scenario
+    strategy: str
+    seed: int
+
+
+def _cell(value: Any) -> Any:
+    if value is None:
+        return ""
+    return repr(value) if isinstance(value, float) else value
+
+
+def run_job(job: Job) -> list[Any]:
+    """Run one job; its CSV row (floats written so that they read back exactly)."""
+    scenario = dataclasses.replace(job.scenario, strategy=job.strategy)
+    summary = run(scenario, job.seed).summary
+    position = summary["capture_position"] or [None, None]
+    paths = list(summary["path_length"].values())
+    prey_captured = (sum(p["captured"] for p in summary["prey"]) if "prey" in summary
+                     else int(summary["captured"]))
+    values = {
+        "set": job.set_name, "scenario": job.label, "strategy": job.strategy,
+        "seed": job.seed, "robots": len(scenario.robots), "obstacles": len(scenario.obstacles),
+        "prey_count": len(scenario.target.starts), "prey": scenario.prey.motion,
+        "speed_ratio": scenario.prey.speed_ratio if scenario.prey.motion == "evasive" else None,
+        "captured": summary["captured"], "capture_iteration": summary["capture_iteration"],
+        "capture_x": position[0], "capture_y": position[1],
+        "iterations": summary["iterations"], "prey_captured": prey_captured,
+        "collisions": summary["collisions"],
+        "min_obstacle_clearance": summary["min_obstacle_clearance"],
+        "min_robot_separation": summary["min_robot_separation"],
+        "mean_path_length": sum(paths) / len(paths), "complete": summary["complete"],
+    }
+    return [_cell(values[column]) for column in COLUMNS]
+
+
+def _run_indexed(item: tuple[int, Job]) -> tuple[int, list[Any]]:
+    return item[0], run_job(item[1])
+
+
+def _worker_init() -> None:
+    # The parent handles Ctrl-C and SIGTERM; a worker is stopped by the pool.
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+
+
+def _raise_interrupt(signum: int, frame: FrameType | None) -> None:
+    raise KeyboardInterrupt
+
+
+def execute(sets: Sequence[tuple[SetSpec, list[Job]]], workers: int
+            ) -> tuple[list[list[Any]], dict[str, float], bool]:
+    """Run every set's jobs; the rows in job order, each set's wall time, and completeness.
+
+    An interruption (``KeyboardInterrupt``, which SIGTERM raises too) stops the runs; the
+    rows finished so far are returned with ``complete`` false.
+    """
+    rows: list[list[Any] | None] = [None] * sum(len(jobs) for _, jobs in sets)
+    times: dict[str, float] = {}
+    previous = signal.signal(signal.SIGTERM, _raise_interrupt)
+    bar = tqdm(total=len(rows), unit="run", disable=None, file=sys.stderr)
+    complete = True
+    try:
+        with _mapper(workers) as imap:
+            offset = 0
+            for spec, jobs in sets:
+                bar.set_description(spec.name)
+                start = time.perf_counter()
+                for index, row in imap(_run_indexed, enumerate(jobs, start=offset)):
+                    rows[index] = row
+                    bar.update()
+                times[spec.name] = time.perf_counter() - start
+                offset += len(jobs)
+                bar.write(f"{spec.name}: {len(jobs)} runs in {times[spec.name]:.1f} s",
+                          file=sys.stderr)
+    except KeyboardInterrupt:
+        complete = False
+    finally:
+        bar.close()
+        signal.signal(signal.SIGTERM, previous)
+    return [row for row in rows if row is not None], times, complete
+
+
+class _mapper:
+    """``imap_unordered`` over a worker pool, or the built-in ``map`` for one worker."""
+
+    def __init__(self, workers: int) -> None:
+        self._pool = (multiprocessing.Pool(workers, initializer=_worker_init)
+                      if workers > 1 else None)
+
+    def __enter__(self) -> Callable[[Callable[[Any], Any], Iterable[Any]], Iterator[Any]]:
+        if self._pool is None:
+            return map
+        pool = self._pool
+        return lambda function, items: pool.imap_unordered(function, items, chunksize=4)
+
+    def __exit__(self, *exc: object) -> None:
+        if self._pool is not None:
+            self._pool.terminate()
+            self._pool.join()
+
+
+def wilson(successes: int, n: int, z: float = 1.96) -> tuple[float, float]:
+    """95% Wilson score interval of a proportion ``successes / n``."""
+    p = successes / n
+    centre = (p + z * z / (2 * n)) / (1 + z * z / n)
+    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
+    # Rounding may put an end a hair past p (p = 0 or 1): keep p inside, in [0, 1].
+    return (max(0.0, min(p, centre - half)), min(1.0, max(p, centre + half)))
+
+
+def _number(row: dict[str, str], key: str) -> float | None:
+    return float(row[key]) if row[key] != "" else None
+
+
+def aggregate(rows: Sequence[dict[str, str]]) -> dict[str, Any]:
+    """The statistics of a group of runs (rows as read from the CSV: strings)."""
+    n = len(rows)
+    captured = [r for r in rows if r["captured"] == "True"]
+    iterations = np.array([float(r["capture_iteration"]) for r in captured])
+    clearances = [c for c in (_number(r, "min_obstacle_clearance") for r in rows)
+                  if c is not None]
+    separations = [s for s in (_number(r, "min_robot_separation") for r in rows)
+                   if s is not None]
+    low, high = wilson(len(captured), n)
+    return {
+        "runs": n,
+        "captured": len(captured),
+        "capture_rate": len(captured) / n,
+        "capture_rate_ci95": [low, high],
+        "capture_iteration_median": float(np.median(iterations)) if captured else None,
+        "capture_iteration_p90": float(np.percentile(iterations, 90)) if captured else None,
+        "mean_iterations": float(np.mean([float(r["iterations"]) for r in rows])),
+        "collisions": sum(int(r["collisions"]) for r in rows),
+        "runs_with_collisions": sum(int(r["collisions"]) > 0 for r in rows),
+        "min_obstacle_clearance": min(clearances) if clearances else None,
+        "min_robot_separation": min(separations) if separations else None,
+        "mean_path_length": float(np.mean([float(r["mean_path_length"]) for r in rows])),
+    }
+
+
+def as_dicts(rows: Iterable[Sequence[Any]]) -> list[dict[str, str]]:
+    """Rows as the CSV reads back: column name to text."""
+    return [{c: str(v) for c, v in zip(COLUMNS, row, strict=True)} for row in rows]
+
+
+def summarize_experiment(specs: Sequence[SetSpec], strategies: Sequence[str],
+                         rows: Sequence[dict[str, str]]) -> list[dict[str, Any]]:
+    """One entry per set and strategy with runs: :func:`aggregate` of its rows."""
+    groups = []
+    for spec in specs:
+        for strategy in strategies:
+            members = [r for r in rows if r["set"] == spec.name and r["strategy"] == strategy]
+            if members:
+                groups.append({"set": spec.name, "strategy": strategy, **aggregate(members)})
+    return groups
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = Parser(prog="wolfhunt-experiments", description="Run many headless hunts "
+                     "with several strategies side by side; write runs.csv, summary.json "
+                     "and figures.")
+    parser.add_argument("--out", required=True, help="output folder (new or empty)")
+    parser.add_argument("--preset", choices=sorted(PRESETS), help="a predefined set of "
+                        "experiments (results: the measurement of docs/results.md); "
+                        "replaces the set options")
+    sets = parser.add_argument_group("sets (without --preset)")
+    sets.add_argument("--config", nargs="+", default=[], help="scenario files, one set each")
+    sets.add_argument("--random", type=int, metavar="N", help="N random scenes per robot "
+                      "count, one run each (seed = the scene's)")
+    sets.add_argument("--robots", type=int, nargs="+", default=[4, 6, 8],
+                      help="robot counts of the random scenes (default 4 6 8)")
+    sets.add_argument("--obstacles", type=int, nargs=2, default=[6, 12], metavar=("LOW", "HIGH"),
+                      help="obstacle count range of the random scenes (default 6 12)")
+    sets.add_argument("--obstacle-radius", type=float, nargs=2, default=[0.5, 1.0],
+                      metavar=("LOW", "HIGH"), help="obstacle radius range (default 0.5 1)")
+    sets.add_argument("--size", type=float, default=20.0,
+                      help="side of the random scenes' square workspace (default 20)")
+    sets.add_argument("--prey-count", type=int, default=1, help="prey per random scene")
+    sets.add_argument("--seeds", type=int, default=100,
+                      help="seeds per scenario file (default 100)")
+    sets.add_argument("--first-seed", type=int, default=0, help="first seed (default 0)")
+    sets.add_argument("--prey", choices=("random", "evasive"), help="prey motion override")
+    sets.add_argument("--prey-speed-ratio", type=float, nargs="+", default=[],
+                      help="evasive prey speed ratios, one set each")
+    sets.add_argument("--max-iterations", type=int, help="iteration limit override")
+    parser.add_argument("--strategies", nargs="+", default=list(STRATEGIES),
+                        help=f"strategies to compare (default all: {' '.join(STRATEGIES)})")
+    parser.add_argument("--jobs", type=int, default=os.cpu_count() or 1,
+                        help="worker processes (default: the number of cores)")
+    parser.add_argument("--doc", help="also write the results page (Markdown) here, its "
+                        "figures beside it in <name>/")
+    return parser
+
+
+SET_OPTIONS = ("config", "random", "prey", "max_iterations")
+
+
+def specs_from_args(args: argparse.Namespace) -> list[SetSpec]:
+    """The sets the command line asks for; :class:`ConfigError` on a bad combination."""
+    if args.preset:
+        given = [f"--{o.replace('_', '-')}" for o in SET_OPTIONS if getattr(args, o)]
+        if given or args.prey_speed_ratio:
+            raise ConfigError("--preset", f"it sets the experiments itself, but "
+                              f"{', '.join(given) or '--prey-speed-ratio'} was given",
+                              "--preset with only --out, --strategies, --jobs, --doc")
+        return PRESETS[args.preset]()
+    checks = [("--seeds", args.seeds, 1), ("--prey-count", args.prey_count, 1),
+              ("--first-seed", args.first_seed, 0),
+              *(("--robots", n, 3 * args.prey_count) for n in args.robots)]
+    if args.random is not None:
+        checks.append(("--random", args.random, 1))
+    for option, value, low in checks:
+        if value < low:
+            raise ConfigError(option, f"{value} is too small", f"an integer >= {low}")
+    if not 0 <= args.obstacles[0] <= args.obstacles[1]:
+        raise ConfigError("--obstacles", f"{args.obstacles} is not a range",
+                          "0 <= LOW <= HIGH")
+    if not 0 < args.obstacle_radius[0] <= args.obstacle_radius[1]:
+        raise ConfigError("--obstacle-radius", f"{args.obstacle_radius} is not a range",
+                          "0 < LOW <= HIGH")
+    if args.prey_speed_ratio and args.prey != "evasive":
+        raise ConfigError("--prey-speed-ratio", "given without --prey evasive",
+                          "--prey evasive --prey-speed-ratio R [R ...]")
+    common = {"prey": args.prey, "max_iterations": args.max_iterations,
+              "first_seed": args.first_seed}
+    specs = [SetSpec(Path(c).stem, c, seeds=args.seeds, **common) for c in args.config]
+    if args.random:
+        suffix = f"-{args.prey_count}prey" if args.prey_count > 1 else ""
+        specs += [SetSpec(f"random-{n}{suffix}", robots=n, seeds=args.random,
+                          obstacles=tuple(args.obstacles), size=args.size,
+                          obstacle_radius=tuple(args.obstacle_radius),
+                          prey_count=args.prey_count, **common) for n in args.robots]
+    if not specs:
+        specs = [SetSpec("paper", str(default_scenario_path()), seeds=args.seeds, **common)]
+    if args.prey_speed_ratio:
+        specs = [dataclasses.replace(s, name=f"{s.name}-evasive-{r:g}", speed_ratio=r)
+                 for s in specs for r in args.prey_speed_ratio]
+    if len({s.name for s in specs}) < len(specs):
+        raise ConfigError("--config", "two sets have the same name (file stem)",
+                          "scenario files with different names")
+    return specs
+
+
+def _check_out(path: Path) -> None:
+    if path.exists() and (not path.is_dir() or any(path.iterdir())):
+        raise ConfigError("--out", f"{path} exists and is not an empty folder",
+                          "a new or empty folder (earlier results are never overwritten)")
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point; 0 done, 1 interrupted (partial results written), 2 bad input."""
+    args = _parser().parse_args(argv)
+    out = Path(args.out)
+    try:
+        for name in args.strategies:
+            if name not in STRATEGIES:
+                raise ConfigError("--strategies", f"{name!r} is not a known strategy",
+                                  ", ".join(STRATEGIES))
+        if args.jobs < 1:
+            raise ConfigError("--jobs", f"{args.jobs} is too small", "an integer >= 1")
+        _check_out(out)
+        specs = specs_from_args(args)
+        sets = [(spec, [Job(spec.name, label, scenario, strategy, seed)
+                        for label, scenario, seed in spec.runs()
+                        for strategy in args.strategies]) for spec in specs]
+    except (ConfigError, ValueError) as exc:
+        print(f"wolfhunt-experiments: error: {exc}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    planned = sum(len(jobs) for _, jobs in sets)
+    start = time.perf_counter()
+    rows, times, complete = execute(sets, min(args.jobs, planned))
+    wall = time.perf_counter() - start
+    records = as_dicts(rows)
+    summary = {
+        "command": " ".join(["wolfhunt-experiments", *(argv if argv is not None
+                                                        else sys.argv[1:])]),
+        "complete": complete, "runs_planned": planned, "runs_done": len(rows),
+        "jobs": args.jobs, "cpu_count": os.cpu_count(), "wall_time_s": wall,
+        "strategies": {name: STRATEGIES[name].description for name in args.strategies},
+        "sets": [{**spec.describe(), "wall_time_s": times.get(spec.name)} for spec in specs],
+        "groups": summarize_experiment(specs, args.strategies, records),
+    }
+    write_csv(out / "runs.csv", COLUMNS, rows)
+    write_json(out / "summary.json", summary)
+    if not complete:
+        print(f"wolfhunt-experiments: interrupted: {len(rows)} of {planned} runs written to "
+              f"{out / 'runs.csv'}, summary marked incomplete", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    figures = write_figures(summary, records, out / "figures")
+    if args.doc:
+        write_doc(Path(args.doc), summary, records, figures)
+    print(f"{planned} runs in {wall:.1f} s on {args.jobs} processes; wrote {out}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

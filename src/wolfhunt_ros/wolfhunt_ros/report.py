@@ -1,0 +1,292 @@
+"""Figures and the results page of an experiment (``wolfhunt-experiments``).
+
+Figures are drawn with matplotlib's Agg backend (no display) into PNG files. The page's
+reading is computed from the numbers: each comparison of two strategies is the paired
+difference, run by run (same scene, same seed), of the iterations a run took (an uncaptured
+run counts as its iteration limit), with a 95% normal interval; a difference whose interval
+excludes 0 is reported as one, any other as none detectable.
+"""
+
+from __future__ import annotations
+
+import io
+import math
+import shutil
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+import matplotlib.pyplot as plt  # noqa: E402 - after the backend is chosen
+from matplotlib.ticker import ScalarFormatter  # noqa: E402
+
+from .core.io import write_bytes, write_text  # noqa: E402
+
+Rows = Sequence[dict[str, str]]
+FIGURE_DPI = 80
+ITERATION_TICKS = (0, 5, 10, 20, 50, 100)
+
+
+def _save(figure: Any, path: Path) -> None:
+    buffer = io.BytesIO()
+    figure.savefig(buffer, format="png", dpi=FIGURE_DPI)
+    plt.close(figure)
+    write_bytes(path, buffer.getvalue())
+
+
+def _strategies(summary: dict[str, Any]) -> list[str]:
+    return list(summary["strategies"])
+
+
+def capture_iteration_figure(summary: dict[str, Any], rows: Rows, path: Path) -> None:
+    """Per set, the fraction of runs captured by each iteration, one line per strategy."""
+    sets = [s["name"] for s in summary["sets"]]
+    columns = min(4, len(sets))
+    lines = math.ceil(len(sets) / columns)
+    figure, axes = plt.subplots(lines, columns, figsize=(3.2 * columns, 2.6 * lines),
+                                squeeze=False, sharey=True)
+    for ax, name in zip(axes.flat, sets, strict=False):
+        for strategy in _strategies(summary):
+            runs = [r for r in rows if r["set"] == name and r["strategy"] == strategy]
+            if not runs:
+                continue
+            captured = sorted(int(r["capture_iteration"]) for r in runs
+                              if r["captured"] == "True")
+            limit = max(int(r["iterations"]) for r in runs)
+            xs = [0, *captured, limit]
+            ys = [0.0, *((i + 1) / len(runs) for i in range(len(captured))),
+                  len(captured) / len(runs)]
+            ax.step(xs, ys, where="post", label=strategy)
+        ax.set_title(name, fontsize=9)
+        ax.set_xscale("symlog", linthresh=10)
+        ax.set_xticks([t for t in ITERATION_TICKS if t <= limit] + [limit])
+        ax.xaxis.set_major_formatter(ScalarFormatter())
+        ax.set_xlabel("iteration (log scale beyond 10)", fontsize=8)
+        ax.tick_params(labelsize=7)
+        ax.grid(alpha=0.3)
+    for ax in axes.flat[len(sets):]:
+        ax.set_visible(False)
+    for ax in axes[:, 0]:
+        ax.set_ylabel("fraction captured", fontsize=8)
+    axes.flat[0].legend(fontsize=7)
+    figure.tight_layout()
+    _save(figure, path)
+
+
+def _rate_figure(summary: dict[str, Any], sets: list[tuple[float, str]], xlabel: str,
+                 path: Path) -> None:
+    figure, ax = plt.subplots(figsize=(5, 3.2))
+    groups = {(g["set"], g["strategy"]): g for g in summary["groups"]}
+    strategies = _strategies(summary)
+    ticks = sorted({x for x, _ in sets})
+    dodge = 0.015 * ((ticks[-1] - ticks[0]) or 1.0)  # side by side, not on top
+    for i, strategy in enumerate(strategies):
+        points = [(x, groups[(name, strategy)]) for x, name in sets
+                  if (name, strategy) in groups]
+        xs = [x + dodge * (i - (len(strategies) - 1) / 2) for x, _ in points]
+        rates = [g["capture_rate"] for _, g in points]
+        low = [g["capture_rate"] - g["capture_rate_ci95"][0] for _, g in points]
+        high = [g["capture_rate_ci95"][1] - g["capture_rate"] for _, g in points]
+        ax.errorbar(xs, rates, yerr=[low, high], marker="o", capsize=3, label=strategy)
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel("capture rate (95% CI)")
+    ax.set_ylim(-0.02, 1.02)
+    ax.set_xticks(ticks)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7)
+    figure.tight_layout()
+    _save(figure, path)
+
+
+def write_figures(summary: dict[str, Any], rows: Rows, folder: Path) -> list[tuple[str, Path]]:
+    """Draw every figure the experiment's sets allow; their titles and paths.
+
+    Capture-iteration distributions always; capture rate against the number of robots when
+    there are random-scene sets of one prey with the paper's random walk; against the
+    evasive prey's speed ratio when there are evasive sets.
+    """
+    figures = [("Capture-iteration distributions", folder / "capture_iterations.png")]
+    capture_iteration_figure(summary, rows, figures[0][1])
+    by_robots = [(float(s["robots"]), s["name"]) for s in summary["sets"]
+                 if s["config"] is None and s["prey_count"] == 1 and s["prey"] is None]
+    if by_robots:
+        figures.append(("Capture rate vs number of robots (random scenes)",
+                        folder / "rate_vs_robots.png"))
+        _rate_figure(summary, by_robots, "robots", figures[-1][1])
+    by_speed = [(float(s["speed_ratio"]), s["name"]) for s in summary["sets"]
+                if s["prey"] == "evasive" and s["speed_ratio"] is not None]
+    if by_speed:
+        figures.append(("Capture rate vs evasive prey speed", folder / "rate_vs_speed.png"))
+        _rate_figure(summary, by_speed, "evasive prey speed / hunter max speed",
+                     figures[-1][1])
+    return figures
+
+
+def paired_difference(rows: Rows, set_name: str, first: str, second: str
+                      ) -> tuple[float, float, float, int] | None:
+    """Mean of ``iterations(first) - iterations(second)`` over paired runs, its 95% CI, n."""
+    def by_run(strategy: str) -> dict[tuple[str, str], float]:
+        return {(r["scenario"], r["seed"]): float(r["iterations"]) for r in rows
+                if r["set"] == set_name and r["strategy"] == strategy}
+
+    a, b = by_run(first), by_run(second)
+    keys = sorted(a.keys() & b.keys())
+    if len(keys) < 2:
+        return None
+    diffs = [a[k] - b[k] for k in keys]
+    mean = sum(diffs) / len(diffs)
+    sd = math.sqrt(sum((d - mean) ** 2 for d in diffs) / (len(diffs) - 1))
+    half = 1.96 * sd / math.sqrt(len(diffs))
+    return (mean, mean - half, mean + half, len(diffs))
+
+
+def _pct(value: float) -> str:
+    return f"{100 * value:.1f}%"
+
+
+def _num(value: float | None, digits: int = 3) -> str:
+    return "-" if value is None else f"{value:.{digits}f}"
+
+
+def _it(value: float | None) -> str:
+    return "-" if value is None else f"{value:g}"
+
+
+def group_table(groups: Sequence[dict[str, Any]]) -> str:
+    """A Markdown table of one set's strategies."""
+    lines = ["| strategy | runs | capture rate (95% CI) | median / p90 capture iteration "
+             "| mean iterations | collisions (runs with) | min obstacle clearance "
+             "| min robot separation | mean path length |",
+             "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+    for g in groups:
+        low, high = g["capture_rate_ci95"]
+        lines.append(
+            f"| `{g['strategy']}` | {g['runs']} | {_pct(g['capture_rate'])} "
+            f"({_pct(low)}-{_pct(high)}) | {_it(g['capture_iteration_median'])} / "
+            f"{_it(g['capture_iteration_p90'])} | {g['mean_iterations']:.1f} "
+            f"| {g['collisions']} ({g['runs_with_collisions']}) "
+            f"| {_num(g['min_obstacle_clearance'])} | {_num(g['min_robot_separation'])} "
+            f"| {g['mean_path_length']:.1f} |")
+    return "\n".join(lines)
+
+
+def _comparison(rows: Rows, set_name: str, first: str, second: str) -> str | None:
+    result = paired_difference(rows, set_name, first, second)
+    if result is None:
+        return None
+    mean, low, high, n = result
+    interval = f"{mean:+.2f} iterations (95% CI {low:+.2f} to {high:+.2f}, {n} paired runs)"
+    if high < 0:
+        verdict = f"`{first}` is faster"
+    elif low > 0:
+        verdict = f"`{first}` is slower"
+    else:
+        verdict = "no difference detectable"
+    return f"{set_name}: {verdict}, {interval}"
+
+
+def _comparisons(summary: dict[str, Any], rows: Rows, first: str, second: str) -> list[str]:
+    if not {first, second} <= set(summary["strategies"]):
+        return []
+    found = (_comparison(rows, s["name"], first, second) for s in summary["sets"])
+    return [f"- {line}" for line in found if line is not None]
+
+
+CAVEATS = (
+    "- The parameters (README, Parameters) were chosen once from reasoning, not tuned "
+    "against these results, and not for the baselines either; a different choice (e.g. "
+    "the leader's motion rule, which the paper does not give) may change the ranking.",
+    "- `no-apf` robots drive through obstacles and each other (the simulation does not "
+    "stop them): every contact event counts, but the capture times after a contact are "
+    "those of robots that a real obstacle would have stopped.",
+    "- The evasive prey moves once per iteration (a jump of speed ratio x v_max x 1 s) "
+    "while the hunters move every control step; it flees only hunters within "
+    "`prey.flee_distance` and otherwise walks like the paper's prey.",
+    "- Capture is geometric (min_hunters within the radius, prey inside their hull); "
+    "uncaptured runs stop at the iteration limit, so *mean iterations* is a lower bound "
+    "of the true mean time to capture.",
+)
+
+
+def reading(summary: dict[str, Any], rows: Rows) -> str:
+    """The page's reading, computed from the numbers (module documentation)."""
+    groups = summary["groups"]
+    parts = ["### Does the antagonist speed capture? (`paper` - `no-antagonists`)", "",
+             "Paired difference in iterations per run; negative means the paper's "
+             "antagonists capture sooner.", "",
+             *_comparisons(summary, rows, "paper", "no-antagonists"), "",
+             "### Does the APF prevent collisions? (`paper` against `no-apf`)", ""]
+    for strategy in ("paper", "no-apf"):
+        mine = [g for g in groups if g["strategy"] == strategy]
+        if mine:
+            runs = sum(g["runs"] for g in mine)
+            hit = sum(g["runs_with_collisions"] for g in mine)
+            clearances = [g["min_obstacle_clearance"] for g in mine
+                          if g["min_obstacle_clearance"] is not None]
+            parts.append(
+                f"- `{strategy}`: {sum(g['collisions'] for g in mine)} contact events in "
+                f"{hit} of {runs} runs ({_pct(hit / runs)}); smallest obstacle clearance "
+                f"{_num(min(clearances) if clearances else None)} (negative: inside an "
+                "obstacle).")
+    parts += ["", "Capture time of the two (paired, `paper` - `no-apf`):", "",
+              *_comparisons(summary, rows, "paper", "no-apf"), "",
+              "### Roles against direct pursuit (`paper` - `pursuit`)", "",
+              *_comparisons(summary, rows, "paper", "pursuit"), ""]
+    special = [s for s in summary["sets"] if s["prey"] == "evasive" or s.get("prey_count", 1) > 1]
+    if special:
+        parts += ["### Evasive prey and several prey: capture rates", ""]
+        for s in special:
+            rates = ", ".join(f"`{g['strategy']}` {_pct(g['capture_rate'])}" for g in groups
+                              if g["set"] == s["name"])
+            parts.append(f"- {s['name']}: {rates}")
+        parts.append("")
+    parts += ["### What these numbers cannot say", "", *CAVEATS]
+    return "\n".join(parts)
+
+
+def write_doc(path: Path, summary: dict[str, Any], rows: Rows,
+              figures: Sequence[tuple[str, Path]]) -> None:
+    """Write the results page, with its figures copied into ``<path stem>/`` beside it."""
+    folder = path.parent / path.stem
+    folder.mkdir(parents=True, exist_ok=True)
+    lines = ["# Results", "",
+             "Generated by `wolfhunt-experiments` from a fresh run; do not edit by hand. "
+             "The command:", "", "```bash", summary["command"], "```", "",
+             f"{summary['runs_done']} runs in {summary['wall_time_s']:.0f} s wall time on "
+             f"{summary['jobs']} worker processes ({summary['cpu_count']} cores).", "",
+             "## Strategies", "", "| name | what it does |", "| --- | --- |",
+             *(f"| `{name}` | {text} |" for name, text in summary["strategies"].items()), "",
+             "## Sets", "", "| set | scenes | runs per strategy | prey | wall time |",
+             "| --- | --- | --- | --- | --- |"]
+    for s in summary["sets"]:
+        if s["config"] is not None:
+            scenes = f"`{Path(s['config']).name}`, seeds {s['first_seed']}-" \
+                     f"{s['first_seed'] + s['seeds'] - 1}"
+        else:
+            scenes = (f"random {s['size']:g} x {s['size']:g}, {s['robots']} robots, "
+                      f"{s['obstacles'][0]}-{s['obstacles'][1]} obstacles of radius "
+                      f"{s['obstacle_radius'][0]:g}-{s['obstacle_radius'][1]:g}, "
+                      f"{s['seeds']} scenes (seeds {s['first_seed']}-"
+                      f"{s['first_seed'] + s['seeds'] - 1})")
+        count = f"{s.get('prey_count', 1)} x " if s.get("prey_count", 1) > 1 else ""
+        prey = count + (f"evasive, speed ratio {s['speed_ratio']:g}" if s["prey"] == "evasive"
+                        else "random walk")
+        wall = f"{s['wall_time_s']:.0f} s" if s["wall_time_s"] is not None else "-"
+        lines.append(f"| {s['name']} | {scenes} | {s['seeds']} | {prey} | {wall} |")
+    lines += ["", "## Numbers", "",
+              "Capture iterations are over the captured runs; *mean iterations* counts an "
+              "uncaptured run as its iteration limit. Collisions are contact events (a body "
+              "entering an obstacle or another body); clearances are body to surface and "
+              "body to body, minima over all runs.", ""]
+    for s in summary["sets"]:
+        mine = [g for g in summary["groups"] if g["set"] == s["name"]]
+        lines += [f"### {s['name']}", "", group_table(mine), ""]
+    lines += ["## Figures", ""]
+    for title, figure in figures:
+        shutil.copyfile(figure, folder / figure.name)
+        lines += [f"![{title}]({folder.name}/{figure.name})", ""]
+    lines += ["## Reading", "", reading(summary, rows)]
+    write_text(path, "\n".join(lines).rstrip("\n") + "\n")
