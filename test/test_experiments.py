@@ -8,7 +8,7 @@ import json
 
 import pytest
 
-from wolfhunt_ros import experiments, sim_cli
+from wolfhunt_ros import experiments, report, sim_cli
 from wolfhunt_ros.core.config import default_scenario_path, load_scenario
 from wolfhunt_ros.core.engine import run
 from wolfhunt_ros.core.generate import random_scenario
@@ -165,3 +165,18 @@ def test_wilson_interval_by_hand():
     assert low == pytest.approx(0.490158, abs=1e-5)
     assert high == pytest.approx(0.943318, abs=1e-5)
     assert experiments.wilson(0, 5)[0] == 0.0 and experiments.wilson(5, 5)[1] == 1.0
+
+
+def test_paired_difference_by_hand():
+    # Iterations of a: 10, 20, 30; of b: 12, 21, 35 on the same runs. Differences -2, -1,
+    # -5: mean -8/3 = -2.6667; sample sd sqrt(((2/3)² + (5/3)² + (7/3)²) / 2) = sqrt(13/3)
+    # = 2.081666; half-width 1.96 x 2.081666 / sqrt(3) = 2.355626: [-5.022293, -0.311041].
+    rows = [{"set": "s", "strategy": strategy, "scenario": "x", "seed": str(seed),
+             "iterations": str(value)}
+            for strategy, values in (("a", (10, 20, 30)), ("b", (12, 21, 35)))
+            for seed, value in enumerate(values)]
+    mean, low, high, n = report.paired_difference(rows, "s", "a", "b")
+    assert n == 3
+    assert mean == pytest.approx(-2.6667, abs=1e-4)
+    assert (low, high) == (pytest.approx(-5.022293, abs=1e-5),
+                           pytest.approx(-0.311041, abs=1e-5))

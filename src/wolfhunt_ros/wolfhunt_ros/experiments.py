@@ -183,7 +183,7 @@ def execute(sets: Sequence[tuple[SetSpec, list[Job]]], workers: int
     bar = tqdm(total=len(rows), unit="run", disable=None, file=sys.stderr)
     complete = True
     try:
-        with _mapper(workers) as imap:
+        with _Mapper(workers) as imap:
             offset = 0
             for spec, jobs in sets:
                 bar.set_description(spec.name)
@@ -203,7 +203,7 @@ def execute(sets: Sequence[tuple[SetSpec, list[Job]]], workers: int
     return [row for row in rows if row is not None], times, complete
 
 
-class _mapper:
+class _Mapper:
     """``imap_unordered`` over a worker pool, or the built-in ``map`` for one worker."""
 
     def __init__(self, workers: int) -> None:
