@@ -50,7 +50,7 @@ def test_distances_of_a_hand_made_trace(paper):
 def test_every_figure_renders_at_its_size_without_a_display(tmp_path, paper, hunt_trace,
                                                              monkeypatch):
     monkeypatch.delenv("DISPLAY", raising=False)
-    written = plot.render_all(hunt_trace, paper, tmp_path)
+    written = plot.render_all(plot.Hunt.from_trace(hunt_trace, paper), paper, tmp_path)
     names = {p.name for p in written}
     assert names == {"trajectories.png", "best_cost.png", "distance_to_prey.png",
                      "distance_to_obstacles.png", "roles.png", "hunt.png", "hunt.gif"}
@@ -83,3 +83,24 @@ def test_a_trace_without_its_scenario_is_refused(tmp_path, hunt_trace, capsys):
 def test_a_missing_input_is_refused(tmp_path, capsys):
     assert plot.main([str(tmp_path / "nothing.jsonl")]) == 2
     assert "does not exist" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize(("text", "words"), [
+    ("", "has no line"),
+    ('{"iteration": 0}\n', "is not a trace of this scenario (KeyError"),
+    ("[1, 2]\n", "is not a trace of this scenario"),
+])
+def test_what_is_not_a_trace_is_refused(tmp_path, capsys, text, words):
+    (tmp_path / "trace.jsonl").write_text(text)
+    shutil.copy(default_scenario_path(), tmp_path / "scenario.yaml")
+    assert plot.main([str(tmp_path / "trace.jsonl")]) == 2
+    err = capsys.readouterr().err
+    assert words in err and str(tmp_path / "trace.jsonl") in err and "Traceback" not in err
+
+
+def test_an_unwritable_output_folder_is_refused(tmp_path, capsys, hunt_trace):
+    write_jsonl(tmp_path / "trace.jsonl", hunt_trace)
+    shutil.copy(default_scenario_path(), tmp_path / "scenario.yaml")
+    (tmp_path / "file").write_text("")
+    assert plot.main([str(tmp_path), "-o", str(tmp_path / "file" / "plots")]) == 2
+    assert "--out" in capsys.readouterr().err

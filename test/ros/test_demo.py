@@ -26,10 +26,12 @@ DEMO = REPO / "scripts" / "run_demo.sh"
 RUN_TIMEOUT_SEC = 300
 #: hunt.png: 1.5 times the size of one figure, in pixels.
 SUMMARY_SIZE = (1440, 1080)
+#: A hunt that cannot end by itself: nobody gets within a capture radius of 1 cm.
+ENDLESS = "capture: {radius: 0.01}\nmax_iterations: 100000\n"
 
 
-def processes_mentioning(text: str) -> list[str]:
-    """Command lines of live processes whose arguments contain ``text``."""
+def processes_mentioning(text: str) -> list[tuple[int, str]]:
+    """``(pid, command line)`` of live processes whose arguments contain ``text``."""
     found = []
     for entry in Path("/proc").iterdir():
         if not entry.name.isdigit():
@@ -39,12 +41,20 @@ def processes_mentioning(text: str) -> list[str]:
         except OSError:
             continue
         if text in cmdline and entry.name != str(os.getpid()):
-            found.append(cmdline)
+            found.append((int(entry.name), cmdline))
     return found
 
 
 def demo_env(domain_id: int) -> dict[str, str]:
     return {**os.environ, "ROS_DOMAIN_ID": str(domain_id)}
+
+
+def wait_for_log(path: Path, text: str) -> None:
+    """Wait (bounded) until the log file at ``path`` says ``text``."""
+    deadline = time.monotonic() + RUN_TIMEOUT_SEC
+    while time.monotonic() < deadline and (not path.is_file() or text not in path.read_text()):
+        time.sleep(0.1)
+    assert path.is_file() and text in path.read_text(), f"{path.name} never said {text!r}"
 
 
 @pytest.fixture
@@ -78,10 +88,9 @@ def test_demo_captures_reproduces_the_core_and_leaves_no_process(tmp_path, confi
         assert picture.size == SUMMARY_SIZE
 
 
-def test_interrupted_demo_stops_everything_and_marks_results_incomplete(tmp_path, config):
-    # A hunt that cannot end by itself: capture needs more robots than there are in range.
-    text = config.read_text() + "capture: {radius: 0.01}\nmax_iterations: 100000\n"
-    config.write_text(text.replace("max_iterations: 200\n", ""))
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
+def test_interrupted_demo_stops_everything_and_marks_results_incomplete(tmp_path, config, sig):
+    config.write_text(config.read_text().replace("max_iterations: 200\n", "") + ENDLESS)
     out = tmp_path / "run"
     with reserved_domain_id() as domain_id:
         demo = subprocess.Popen(
@@ -89,14 +98,8 @@ def test_interrupted_demo_stops_everything_and_marks_results_incomplete(tmp_path
             env=demo_env(domain_id), stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
             text=True)
         try:
-            world_log = out / "logs" / "world.log"
-            deadline = time.monotonic() + RUN_TIMEOUT_SEC
-            while time.monotonic() < deadline and (
-                    not world_log.is_file()
-                    or "the recorder is ready" not in world_log.read_text()):
-                time.sleep(0.1)
-            assert "the recorder is ready" in world_log.read_text(), "the hunt never started"
-            demo.send_signal(signal.SIGINT)
+            wait_for_log(out / "logs" / "world.log", "/bag is ready")
+            demo.send_signal(sig)
             output, _ = demo.communicate(timeout=RUN_TIMEOUT_SEC)
         finally:
             if demo.poll() is None:
@@ -117,3 +120,25 @@ def test_demo_refuses_a_run_folder_that_holds_a_run(tmp_path):
                             text=True, timeout=RUN_TIMEOUT_SEC)
     assert result.returncode == 2
     assert "--out" in result.stderr and "not empty" in result.stderr
+
+
+def test_a_recorder_gone_mid_hunt_fails_the_run(tmp_path, config):
+    config.write_text(config.read_text().replace("max_iterations: 200\n", "") + ENDLESS)
+    out = tmp_path / "run"
+    with reserved_domain_id() as domain_id:
+        demo = subprocess.Popen(
+            [str(DEMO), "--config", str(config), "--out", str(out)],
+            env=demo_env(domain_id), stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+            text=True)
+        try:
+            wait_for_log(out / "logs" / "world.log", "/bag is ready")
+            recorder = [pid for pid, line in processes_mentioning(str(out / "bag"))
+                        if "wolfhunt_ros.record" in line]
+            assert len(recorder) == 1, recorder
+            os.kill(recorder[0], signal.SIGTERM)
+            output, _ = demo.communicate(timeout=RUN_TIMEOUT_SEC)
+        finally:
+            if demo.poll() is None:
+                demo.kill()
+    assert demo.returncode == 1, output
+    assert "recorder ended before the hunt did" in output

@@ -17,7 +17,8 @@ from geometry_msgs.msg import Pose
 from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
 from rclpy.duration import Duration
-from std_msgs.msg import Bool
+from rclpy.parameter import Parameter
+from std_msgs.msg import String
 
 from ros_testing import spin_until
 from wolfhunt_ros.bag import (
@@ -30,6 +31,7 @@ from wolfhunt_ros.bag import (
 )
 from wolfhunt_ros.core.config import default_scenario_path, load_scenario
 from wolfhunt_ros.graph import build_graph
+from wolfhunt_ros.nodes.world import WorldNode
 from wolfhunt_ros.plot import scenario_of_bag
 from wolfhunt_ros.record import RecorderNode
 from wolfhunt_ros.ros_common import LATCHED_QOS, STREAM_QOS
@@ -71,7 +73,7 @@ def test_a_lockstep_bag_holds_every_message_and_reproduces_the_trace(ros_context
     bag = BagWriter(tmp_path / "bag")
     recorder = RecorderNode(bag, topics, topics, context=ros_context)
     graph = build_graph(ros_context, config, seed=5,
-                        world_params={"wait_for_recorder": True})
+                        world_params={"wait_for_recorder": str(tmp_path / "bag")})
     published = count_publications(graph.nodes)
     published[SCENARIO_TOPIC] += 1  # latched, published in the world's constructor
     executor = ros_executor
@@ -105,16 +107,19 @@ def start_recorder(ros_context, bag: Path, topic: str) -> subprocess.Popen:
                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
 
 
-def publish_after_ready(ros_node, ros_executor, recorder: subprocess.Popen):
+def publish_after_ready(ros_node, ros_executor, recorder: subprocess.Popen, bag: Path):
     """Publish PUBLISHED poses once the recorder is ready; return when all are acknowledged."""
     node = ros_node("pose_source")
     pub = node.create_publisher(Pose, "/test/pose", STREAM_QOS)
     ready = []
-    node.create_subscription(Bool, RECORDER_READY_TOPIC, ready.append, LATCHED_QOS)
+    node.create_subscription(String, RECORDER_READY_TOPIC, lambda m: ready.append(m.data),
+                             LATCHED_QOS)
     ros_executor.add_node(node)
-    assert spin_until(ros_executor, lambda: bool(ready) or recorder.poll() is not None,
+    assert spin_until(ros_executor, lambda: str(bag) in ready or recorder.poll() is not None,
                       WAIT_SEC), "the recorder never became ready"
     assert recorder.poll() is None, recorder.communicate()[0]
+    # the recorder has matched this publisher; now this publisher must match the recorder
+    assert spin_until(ros_executor, lambda: pub.get_subscription_count() > 0, WAIT_SEC)
     for i in range(PUBLISHED):
         pose = Pose()
         pose.position.x = float(i)
@@ -127,7 +132,7 @@ def test_a_stopped_recorder_closes_its_bag_with_every_message(ros_context, ros_n
     bag = tmp_path / "bag"
     recorder = start_recorder(ros_context, bag, "/test/pose")
     try:
-        publish_after_ready(ros_node, ros_executor, recorder)
+        publish_after_ready(ros_node, ros_executor, recorder, bag)
         recorder.send_signal(signal.SIGTERM)
         output, _ = recorder.communicate(timeout=WAIT_SEC)
     finally:
@@ -144,7 +149,7 @@ def test_a_killed_recorder_leaves_a_bag_reported_as_incomplete(ros_context, ros_
     bag = tmp_path / "bag"
     recorder = start_recorder(ros_context, bag, "/test/pose")
     try:
-        publish_after_ready(ros_node, ros_executor, recorder)
+        publish_after_ready(ros_node, ros_executor, recorder, bag)
         recorder.kill()
         recorder.communicate(timeout=WAIT_SEC)
     finally:
@@ -167,3 +172,21 @@ def test_the_recorder_refuses_an_existing_output_folder(tmp_path):
                             timeout=WAIT_SEC)
     assert result.returncode == 2
     assert "exists already" in result.stderr and "Traceback" not in result.stderr
+
+
+def test_the_world_waits_for_its_own_recorder_only(ros_context, ros_node, ros_executor):
+    world = WorldNode(context=ros_context,
+                      parameter_overrides=[Parameter("wait_for_recorder", value="/runs/a/bag")])
+    announcer = ros_node("another_recorder")
+    pub = announcer.create_publisher(String, RECORDER_READY_TOPIC, LATCHED_QOS)
+    ros_executor.add_node(world)
+    ros_executor.add_node(announcer)
+    try:
+        pub.publish(String(data="/elsewhere/bag"))
+        assert pub.wait_for_all_acked(Duration(seconds=WAIT_SEC))
+        spin_until(ros_executor, lambda: world.recorder_ready, 1.0)  # its callback has run
+        assert not world.recorder_ready
+        pub.publish(String(data="/runs/a/bag"))
+        assert spin_until(ros_executor, lambda: world.recorder_ready, WAIT_SEC)
+    finally:
+        world.destroy_node()

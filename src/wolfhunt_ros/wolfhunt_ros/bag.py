@@ -91,7 +91,7 @@ class BagWriter:
     """A rosbag2 bag (MCAP storage) being written from serialised (CDR) messages."""
 
     def __init__(self, path: str | Path, store: Typestore | None = None) -> None:
-        self.path = Path(path)
+        self.path = Path(path).absolute()
         if self.path.exists():
             raise BagError(f"{self.path} exists already; a bag is always written to a new "
                            "folder")
@@ -155,7 +155,8 @@ def open_bag(path: str | Path) -> AnyReader:
         if any(name.endswith((".mcap", ".db3")) for name in data):
             raise BagIncompleteError(
                 f"{path} is incomplete: it has no {METADATA}, so its recorder never closed "
-                "it (killed?); its last messages and its index are missing")
+                "it (killed?); its index is missing and so are the messages the recorder "
+                "still held in memory (up to 1 MiB; all of them in a short run)")
         raise BagError(f"{path} is not a rosbag2 bag (no {METADATA}, no storage file)")
     reader = AnyReader([path], default_typestore=make_typestore())
     try:

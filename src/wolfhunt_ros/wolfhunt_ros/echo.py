@@ -23,7 +23,7 @@ from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.utilities import remove_ros_args
 
-from .ros_common import adapted_qos, message_class
+from .ros_common import adapted_qos, message_class, topic_name_problem
 
 ECHO_DEPTH = 10
 
@@ -104,11 +104,14 @@ def main(argv: Sequence[str] | None = None) -> int:
         parser.error(f"--count must be at least 1, got {args.count}")
     if args.timeout is not None and not args.timeout > 0:
         parser.error(f"--timeout must be > 0 seconds, got {args.timeout}")
+    problem = topic_name_problem(args.topic)
+    if problem:
+        parser.error(problem)
     if args.type is not None:
         try:
             message_class(args.type)
-        except (ImportError, ValueError) as exc:
-            parser.error(f"type {args.type!r} cannot be loaded ({exc}); expected pkg/msg/Name")
+        except ImportError as exc:
+            parser.error(str(exc))
     count = 1 if args.once else args.count
     rclpy.init(args=all_args)
     node: EchoNode | None = None
@@ -131,6 +134,10 @@ def main(argv: Sequence[str] | None = None) -> int:
                       file=sys.stderr)
                 warned = True
             executor.spin_once(timeout_sec=0.05)
+    except ImportError as exc:  # the publishers' type is not installed here
+        print(f"wolfhunt-echo: error: {node.topic if node else args.topic}: {exc}",
+              file=sys.stderr)
+        code = 2
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:

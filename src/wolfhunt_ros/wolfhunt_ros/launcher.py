@@ -29,7 +29,7 @@ from types import FrameType
 
 import yaml
 
-from .bag import BagError, bag_counts
+from .bag import BagError, bag_counts, trace_from_bag
 from .core.config import (
     ConfigError,
     Scenario,
@@ -107,9 +107,9 @@ class Supervisor:
             start_new_session=True)
         log.close()
 
-    def failed(self) -> list[str]:
-        """Labels of processes that ended with an error."""
-        return [label for label, p in self.procs.items() if p.poll() not in (None, 0)]
+    def ended(self) -> list[str]:
+        """Labels of processes that have ended."""
+        return [label for label, p in self.procs.items() if p.poll() is not None]
 
     def stop_all(self, last: Sequence[str] = ()) -> list[str]:
         """Stop every process still running, those named in ``last`` after the others.
@@ -184,9 +184,13 @@ def main(argv: Sequence[str] | None = None) -> int:
             if time.monotonic() - started > args.timeout:
                 print(f"run_demo: timeout after {args.timeout:g} s", file=sys.stderr)
                 break
-            failed = supervisor.failed()
-            if failed:
-                print(f"run_demo: {', '.join(failed)} failed; see {logs}", file=sys.stderr)
+            # Nodes end by themselves (code 0) once they hear the hunt is over; an error,
+            # or a recorder gone before the world, ends the run.
+            ended = [label for label in supervisor.ended() if label != "world" and (
+                supervisor.procs[label].returncode != 0 or label == RECORDER)]
+            if ended:
+                print(f"run_demo: {', '.join(ended)} ended before the hunt did; see {logs}",
+                      file=sys.stderr)
                 break
             time.sleep(0.1)
         if world.poll() == 0 and summary_path.is_file():
@@ -216,7 +220,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"run_demo: {result_line(summary)}")
     else:
         print(f"run_demo: no summary was written; see {logs}", file=sys.stderr)
-    if not args.no_record and not _report_bag(out / "bag"):
+    # A completed lockstep run's bag must rebuild its trace: else messages were lost.
+    whole = trace_path if outcome == 0 and not args.realtime else None
+    if not args.no_record and not _report_bag(out / "bag", whole):
         outcome = EXIT_INCOMPLETE
     if not args.no_plot and trace_path.is_file():
         _draw(trace_path, scenario, out / "hunt.png")
@@ -241,31 +247,38 @@ def _start_graph(supervisor: Supervisor, args: argparse.Namespace, config: Path,
         extra = [TARGET_CMD_TOPIC] if args.prey == "teleop" else []
         supervisor.start(RECORDER, "wolfhunt_ros.record",
                          ["-o", str(out / "bag"), *topics, *extra, "--require", *topics])
+    wait = ["-p", f"wait_for_recorder:={out / 'bag'}"] if record else []
     supervisor.start("world", "wolfhunt_ros.nodes.world", [
         *common, "-p", f"mode:={'realtime' if args.realtime else 'lockstep'}",
         "-p", f"prey:={args.prey}", "-p", f"summary_path:={out / 'summary.json'}",
-        "-p", f"trace_path:={out / 'trace.jsonl'}",
-        "-p", f"wait_for_recorder:={'true' if record else 'false'}"])
+        "-p", f"trace_path:={out / 'trace.jsonl'}", *wait])
     supervisor.start("coordinator", "wolfhunt_ros.nodes.coordinator", common)
     for robot in scenario.robot_names:
         supervisor.start(robot, "wolfhunt_ros.nodes.hunter", [*common, "-r", f"__ns:=/{robot}"])
 
 
-def _report_bag(path: Path) -> bool:
-    """Say whether the run's bag is complete and what it holds; tell whether it is."""
+def _report_bag(path: Path, trace_path: Path | None) -> bool:
+    """Say whether the run's bag is complete and what it holds; tell whether it is.
+
+    With ``trace_path``, the bag must also rebuild that trace exactly.
+    """
     try:
         counts = bag_counts(path)
+        if trace_path is not None and trace_from_bag(path) != read_jsonl(trace_path):
+            raise BagError(f"{path} does not hold the whole run: the trace it rebuilds "
+                           f"differs from {trace_path.name} (messages were lost)")
     except BagError as exc:
         print(f"run_demo: bag: {exc}", file=sys.stderr)
         return False
-    print(f"run_demo: bag: {sum(counts.values())} messages on {len(counts)} topics in {path}")
+    print(f"run_demo: bag: {sum(counts.values())} messages on {len(counts)} topics in {path}"
+          + (", the whole run" if trace_path is not None else ""))
     return True
 
 
 def _draw(trace_path: Path, scenario: Scenario, path: Path) -> None:
-    from .plot import summary_figure  # noqa: PLC0415 - matplotlib only when drawing
+    from .plot import Hunt, summary_figure  # noqa: PLC0415 - matplotlib only when drawing
 
-    summary_figure(read_jsonl(trace_path), scenario, path)
+    summary_figure(Hunt.from_trace(read_jsonl(trace_path), scenario), scenario, path)
     print(f"run_demo: summary picture {path}")
 
 if __name__ == "__main__":

@@ -50,7 +50,8 @@ FIGSIZE = (9.6, 7.2)
 DPI = 100
 #: The animation is drawn smaller (576 x 432 pixels): a frame takes a third of the time.
 GIF_DPI = 60
-ROLE_COLOURS = {"leader": "tab:red", "follower": "tab:blue", "antagonist": "tab:green"}
+#: As in the scene markers.
+ROLE_COLOURS = {"leader": "tab:red", "follower": "tab:blue", "antagonist": "tab:orange"}
 ROLE_ORDER = ("leader", "follower", "antagonist")
 PREY_COLOUR = "black"
 
@@ -76,7 +77,7 @@ class Hunt:
     def from_trace(cls, trace: Sequence[TraceLine], scenario: Scenario) -> Hunt:
         """Read a trace; capture is judged on its last line with the scenario's rule."""
         if not trace:
-            raise ValueError("the trace is empty")
+            raise ValueError("it has no line")
         names = tuple(trace[0]["robots"])
         positions = np.array([[line["robots"][n]["position"] for n in names]
                               for line in trace], dtype=np.float64)
@@ -121,8 +122,8 @@ def draw_scene(ax: Axes, scenario: Scenario) -> None:
     ax.set_xlim(ws.x_min, ws.x_max)
     ax.set_ylim(ws.y_min, ws.y_max)
     ax.set_aspect("equal")
-    ax.set_xlabel("x (m)")
-    ax.set_ylabel("y (m)")
+    ax.set_xlabel("x (units)")
+    ax.set_ylabel("y (units)")
 
 
 def draw_trajectories(ax: Axes, hunt: Hunt, scenario: Scenario) -> None:
@@ -163,20 +164,20 @@ def draw_best_cost(ax: Axes, hunt: Hunt) -> None:
     ax.plot(hunt.iterations, hunt.distance_to_prey().min(axis=1), color="tab:purple")
     ax.set_title("Best cost (distance of the closest robot to the prey)")
     ax.set_xlabel("iteration")
-    ax.set_ylabel("best cost (m)")
+    ax.set_ylabel("best cost (units)")
     ax.grid(alpha=0.3)
 
 
 def draw_distance_to_prey(ax: Axes, hunt: Hunt, scenario: Scenario) -> None:
     """Fig. 19: each robot's distance to the prey, with the capture radius."""
-    _per_robot(ax, hunt, hunt.distance_to_prey(), "Distance to the prey", "distance (m)",
+    _per_robot(ax, hunt, hunt.distance_to_prey(), "Distance to the prey", "distance (units)",
                (scenario.capture.radius, "capture radius", "0.4"))
 
 
 def draw_distance_to_obstacles(ax: Axes, hunt: Hunt, scenario: Scenario) -> None:
     """Fig. 20: each robot's distance to the nearest obstacle surface, contact marked."""
     _per_robot(ax, hunt, hunt.obstacle_distance(scenario), "Distance to the nearest obstacle",
-               "distance to its surface (m)",
+               "distance to its surface (units)",
                (scenario.robot.radius, "robot radius (contact)", "tab:red"))
 
 
@@ -206,9 +207,8 @@ def _save(fig: Figure, path: Path) -> Path:
     return path
 
 
-def summary_figure(trace: Sequence[TraceLine], scenario: Scenario, path: Path) -> Path:
+def summary_figure(hunt: Hunt, scenario: Scenario, path: Path) -> Path:
     """``hunt.png``: trajectories, distance to the prey, to the obstacles, and roles."""
-    hunt = Hunt.from_trace(trace, scenario)
     fig, axes = plt.subplots(2, 2, figsize=(FIGSIZE[0] * 1.5, FIGSIZE[1] * 1.5), dpi=DPI,
                              layout="constrained")
     draw_trajectories(axes[0, 0], hunt, scenario)
@@ -263,11 +263,9 @@ def animate(hunt: Hunt, scenario: Scenario, path: Path, fps: int = 4) -> Path:
     return path
 
 
-def render_all(trace: Sequence[TraceLine], scenario: Scenario, out: Path,
-               gif: bool = True) -> list[Path]:
+def render_all(hunt: Hunt, scenario: Scenario, out: Path, gif: bool = True) -> list[Path]:
     """Every figure of the module docstring, into ``out``; return the files written."""
     out.mkdir(parents=True, exist_ok=True)
-    hunt = Hunt.from_trace(trace, scenario)
     written = []
     for name, draw in (
             ("trajectories", lambda ax: draw_trajectories(ax, hunt, scenario)),
@@ -279,7 +277,7 @@ def render_all(trace: Sequence[TraceLine], scenario: Scenario, out: Path,
         fig, ax = _figure()
         draw(ax)
         written.append(_save(fig, out / f"{name}.png"))
-    written.append(summary_figure(trace, scenario, out / "hunt.png"))
+    written.append(summary_figure(hunt, scenario, out / "hunt.png"))
     if gif:
         written.append(animate(hunt, scenario, out / "hunt.gif"))
     return written
@@ -292,8 +290,8 @@ def scenario_of_bag(path: Path) -> Scenario | None:
     return None
 
 
-def load_input(path: Path, config: str | None) -> tuple[list[TraceLine], Scenario]:
-    """The trace and scenario of a bag, a trace file or a run folder."""
+def load_input(path: Path, config: str | None) -> tuple[Hunt, Scenario, Path]:
+    """The hunt and scenario of a bag, a trace file or a run folder, and where plots go."""
     if path.is_dir() and (path / "trace.jsonl").is_file():  # a run folder
         path = path / "trace.jsonl"
     if path.is_dir():
@@ -302,48 +300,57 @@ def load_input(path: Path, config: str | None) -> tuple[list[TraceLine], Scenari
         if scenario is None:
             raise ConfigError("--config", f"the bag {path} has no {SCENARIO_TOPIC} message",
                               "the scenario YAML of the recorded run")
-        return trace, scenario
-    if not path.is_file():
-        raise ConfigError("INPUT", f"{path} does not exist",
-                          "a bag folder, a trace (.jsonl) or a run folder")
-    beside = path.parent / "scenario.yaml"
-    if config is None and not beside.is_file():
-        raise ConfigError("--config", f"no scenario.yaml beside {path}",
-                          "the scenario YAML the trace was run with")
-    scenario = load_scenario(config or beside)
+    else:
+        if not path.is_file():
+            raise ConfigError("INPUT", f"{path} does not exist",
+                              "a bag folder, a trace (.jsonl) or a run folder")
+        beside = path.parent / "scenario.yaml"
+        if config is None and not beside.is_file():
+            raise ConfigError("--config", f"no scenario.yaml beside {path}",
+                              "the scenario YAML the trace was run with")
+        scenario = load_scenario(config or beside)
+        try:
+            trace = read_jsonl(path)
+        except (OSError, ValueError) as exc:
+            raise ConfigError("INPUT", f"{path} is not a readable trace ({exc})",
+                              "a trace of wolfhunt-sim --trace or run_demo.sh") from None
     try:
-        trace = read_jsonl(path)
-    except (OSError, ValueError) as exc:
-        raise ConfigError("INPUT", f"{path} is not a readable trace ({exc})",
-                          "a trace of wolfhunt-sim --trace or run_demo.sh") from None
-    return trace, scenario
+        hunt = Hunt.from_trace(trace, scenario)
+    except (KeyError, TypeError, ValueError, IndexError) as exc:
+        raise ConfigError("INPUT", f"{path} is not a trace of this scenario "
+                          f"({type(exc).__name__}: {exc})",
+                          "a trace of wolfhunt-sim --trace or run_demo.sh, with lines of "
+                          "iteration, target and robots") from None
+    return hunt, scenario, path.parent / "plots"
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Entry point; returns the exit code (1: unreadable or incomplete input, 2: bad input)."""
+    """Entry point; returns the exit code (1: unreadable or incomplete bag, 2: bad input)."""
     parser = argparse.ArgumentParser(prog="wolfhunt-plot", description=__doc__.split("\n")[0])
     parser.add_argument("input", help="a bag folder, a trace (.jsonl) or a run folder")
     parser.add_argument("-o", "--out", help="folder for the figures (default: plots/ beside "
-                        "the input)")
+                        "the bag or the trace)")
     parser.add_argument("--config", help="the scenario YAML (default: from the bag, or "
                         "scenario.yaml beside the trace)")
     parser.add_argument("--no-gif", action="store_true", help="skip the animation")
     args = parser.parse_args(argv)
-    path = Path(args.input)
     try:
-        trace, scenario = load_input(path, args.config)
-        out = Path(args.out) if args.out else (path if path.is_dir() else path.parent) / "plots"
-        written = render_all(trace, scenario, out, gif=not args.no_gif)
+        hunt, scenario, beside = load_input(Path(args.input), args.config)
+        out = Path(args.out) if args.out else beside
+        try:
+            written = render_all(hunt, scenario, out, gif=not args.no_gif)
+        except OSError as exc:
+            raise ConfigError("--out", f"{out} cannot be written ({exc.strerror})",
+                              "a writable folder") from None
     except ConfigError as exc:
         print(f"wolfhunt-plot: error: {exc}", file=sys.stderr)
         return 2
-    except (BagError, ValueError) as exc:
+    except BagError as exc:
         print(f"wolfhunt-plot: error: {exc}", file=sys.stderr)
         return 1
     for p in written:
         print(p)
     return 0
-
 
 if __name__ == "__main__":
     sys.exit(main())

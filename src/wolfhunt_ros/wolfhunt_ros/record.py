@@ -6,11 +6,11 @@ offer (reliable if they all are, transient-local if they all are), so latched to
 recorded from their last message. Topics are looked up in the graph every
 ``--discovery-period`` seconds; a topic is recorded from when it is found.
 
-With ``--require``, the recorder announces on ``/wolfhunt/recorder/ready`` (latched
-``std_msgs/Bool``) once every required topic has a matched publisher and every publisher
-of a recorded topic is matched. The world, started with ``wait_for_recorder:=true``, waits
-for that before its first step, so a lockstep run loses nothing (``run_demo.sh`` does
-this).
+The recorder announces its bag folder (absolute path, latched ``std_msgs/String``) on
+``/wolfhunt/recorder/ready`` once every ``--require`` topic has a matched publisher and
+every publisher of a recorded topic is matched. A world started with
+``wait_for_recorder:=<that folder>`` waits for it before its first step, so a lockstep run
+loses nothing (``run_demo.sh`` does this); another recorder's announcement does not count.
 
 On SIGINT or SIGTERM it takes what is still queued, closes the bag (index, footer,
 ``metadata.yaml``) and exits 0. A bag cut short by SIGKILL has no ``metadata.yaml`` and
@@ -42,10 +42,10 @@ from rosbags.interfaces import (
     QosReliability,
     QosTime,
 )
-from std_msgs.msg import Bool
+from std_msgs.msg import String
 
 from .bag import BagError, BagWriter
-from .ros_common import LATCHED_QOS, adapted_qos, message_class
+from .ros_common import LATCHED_QOS, adapted_qos, message_class, topic_name_problem
 from .topics import RECORDER_READY_TOPIC
 
 #: Queue depth of every recording subscription: far more than a burst of one step.
@@ -79,12 +79,13 @@ class RecorderNode(Node):
                  **kwargs: Any) -> None:
         super().__init__("recorder", **kwargs)
         self.bag = bag
-        self.wanted = None if topics is None else set(topics)
-        self.required = set(required)
+        # Names resolve as ros2 bag record resolves them: relative ones in the namespace.
+        self.wanted = None if topics is None else {self.resolve_topic_name(t) for t in topics}
+        self.required = {self.resolve_topic_name(t) for t in required}
         self.subscriptions_by_topic: dict[str, Any] = {}
         self.skipped: set[str] = set()
         self.ready = False
-        self.ready_pub = self.create_publisher(Bool, RECORDER_READY_TOPIC, LATCHED_QOS)
+        self.ready_pub = self.create_publisher(String, RECORDER_READY_TOPIC, LATCHED_QOS)
         self.create_timer(discovery_period, self._discover)
         self._discover()
 
@@ -101,7 +102,7 @@ class RecorderNode(Node):
             self._subscribe(topic, types[0], publishers)
         if not self.ready and self._all_matched():
             self.ready = True
-            self.ready_pub.publish(Bool(data=True))
+            self.ready_pub.publish(String(data=str(self.bag.path)))
             self.get_logger().info(f"ready: recording {len(self.subscriptions_by_topic)} "
                                    f"topics to {self.bag.path}")
 
@@ -167,39 +168,50 @@ def main(argv: Sequence[str] | None = None) -> int:
         parser.error("give topics to record, or -a for all of them (not both)")
     if not args.discovery_period > 0:
         parser.error(f"--discovery-period must be > 0 seconds, got {args.discovery_period}")
+    for topic in [*args.topics, *args.require]:
+        problem = topic_name_problem(topic)
+        if problem:
+            parser.error(problem)
+    stray = sorted(set(args.require) - set(args.topics)) if args.topics else []
+    if stray:
+        parser.error(f"--require {' '.join(stray)}: not among the topics to record")
     output = Path(args.output or time.strftime("rosbag2_%Y_%m_%d-%H_%M_%S"))
+    stop = _Stop()
+    for s in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(s, stop)
     try:
         bag = BagWriter(output)
     except (BagError, OSError) as exc:
-        print(f"wolfhunt-record: error: -o: {exc}", file=sys.stderr)
+        print(f"wolfhunt-record: error: output {output}: {exc}", file=sys.stderr)
         return 2
-    stop = _Stop()
-    rclpy.init(args=all_args, signal_handler_options=SignalHandlerOptions.NO)
-    for s in (signal.SIGINT, signal.SIGTERM):
-        signal.signal(s, stop)
-    node = RecorderNode(bag, None if args.all else args.topics, args.require,
-                        args.discovery_period)
-    executor = SingleThreadedExecutor()
-    executor.add_node(node)
     try:
-        while not stop.requested and rclpy.ok():
-            executor.spin_once(timeout_sec=0.1)
-        # Take what is still queued: spin until one spin finds nothing to record.
-        deadline = time.monotonic() + DRAIN_SEC
-        while time.monotonic() < deadline:
-            before = sum(bag.counts.values())
-            executor.spin_once(timeout_sec=0.05)
-            if sum(bag.counts.values()) == before:
-                break
+        rclpy.init(args=all_args, signal_handler_options=SignalHandlerOptions.NO)
+        node = RecorderNode(bag, None if args.all else args.topics, args.require,
+                            args.discovery_period)
+        try:
+            _record(node, stop)
+        finally:
+            node.destroy_node()
     finally:
         bag.close()
-        node.destroy_node()
         rclpy.try_shutdown()
-    total = sum(bag.counts.values())
-    print(f"wolfhunt-record: {total} messages on {len(bag.counts)} topics, bag closed: "
-          f"{bag.path}", flush=True)
+    print(f"wolfhunt-record: {sum(bag.counts.values())} messages on {len(bag.counts)} topics, "
+          f"bag closed: {bag.path}", flush=True)
     return 0
 
+
+def _record(node: RecorderNode, stop: _Stop) -> None:
+    """Spin until a stop signal, then take what is still queued (up to DRAIN_SEC)."""
+    executor = SingleThreadedExecutor()
+    executor.add_node(node)
+    while not stop.requested and rclpy.ok():
+        executor.spin_once(timeout_sec=0.1)
+    deadline = time.monotonic() + DRAIN_SEC
+    while time.monotonic() < deadline:  # until one spin finds nothing to record
+        before = sum(node.bag.counts.values())
+        executor.spin_once(timeout_sec=0.05)
+        if sum(node.bag.counts.values()) == before:
+            break
 
 if __name__ == "__main__":
     sys.exit(main())

@@ -19,12 +19,17 @@ from rcl_interfaces.msg import (
     SetParametersResult,
 )
 from rclpy.duration import Duration
-from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
+from rclpy.exceptions import (
+    InvalidParameterTypeException,
+    InvalidParameterValueException,
+    InvalidTopicNameException,
+)
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.topic_endpoint_info import TopicEndpointInfo
+from rclpy.validate_topic_name import validate_topic_name
 
 from .core.config import (
     ConfigError,
@@ -57,13 +62,30 @@ CLOCK_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
 
 
 def message_class(msgtype: str) -> Any:
-    """The Python class of ``pkg/msg/Name``; :class:`ImportError` if it is not installed."""
-    package, _, name = msgtype.split("/")
-    module = importlib.import_module(f"{package}.msg")
+    """The Python class of ``pkg/msg/Name`` (or ``pkg/Name``).
+
+    :raises ImportError: the type is malformed or not installed; the message says which.
+    """
+    parts = msgtype.split("/")
+    if len(parts) == 2:
+        parts.insert(1, "msg")
+    if len(parts) != 3 or parts[1] != "msg" or not all(parts):
+        raise ImportError(f"{msgtype!r} is not a message type name; expected pkg/msg/Name")
+    package, _, name = parts
     try:
-        return getattr(module, name)
-    except AttributeError:
-        raise ImportError(f"{package}.msg has no {name}") from None
+        return getattr(importlib.import_module(f"{package}.msg"), name)
+    except (ImportError, AttributeError):
+        raise ImportError(f"message type {package}/msg/{name} is not installed") from None
+
+
+def topic_name_problem(name: str) -> str | None:
+    """Why ``name`` is not a valid ROS topic name, or ``None``."""
+    try:
+        validate_topic_name(name)
+    except InvalidTopicNameException as exc:
+        reason = str(exc).splitlines()[0].removeprefix("Invalid topic name: ").rstrip(":")
+        return f"topic {name!r} is not a valid topic name: {reason}"
+    return None
 
 
 def adapted_qos(infos: Sequence[TopicEndpointInfo], depth: int) -> QoSProfile:

@@ -29,7 +29,7 @@ import yaml
 from geometry_msgs.msg import Pose, Twist
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
-from std_msgs.msg import Bool, String
+from std_msgs.msg import String
 from visualization_msgs.msg import MarkerArray
 
 from wolfhunt_msgs.msg import HunterCommand, HuntStatus, WorldState
@@ -97,9 +97,10 @@ WORLD_PARAMS = (
              read_only=False),
     ParamDef("trail_length", 500, "Positions kept in each marker trail.", low=1,
              high=100_000),
-    ParamDef("wait_for_recorder", False, "Also wait, before the first step, for a recorder "
-             "to announce on /wolfhunt/recorder/ready that it hears every topic (the "
-             "start_timeout still applies)."),
+    ParamDef("wait_for_recorder", "", "Bag folder of a recorder to wait for before the first "
+             "step: the hunt starts once a recorder announces this folder on "
+             "/wolfhunt/recorder/ready, i.e. that it hears every topic (empty: no wait; the "
+             "start_timeout still applies).")
 )
 
 
@@ -144,7 +145,7 @@ class WorldNode(Node):
             scenario_to_dict(self.scenario), sort_keys=False)))
         self.recorder_ready = not self.values["wait_for_recorder"]
         if not self.recorder_ready:
-            self.create_subscription(Bool, RECORDER_READY_TOPIC, self._on_recorder_ready,
+            self.create_subscription(String, RECORDER_READY_TOPIC, self._on_recorder_ready,
                                      LATCHED_QOS)
         for name in names:
             self.create_subscription(HunterCommand, robot_topic(name, "command"),
@@ -184,9 +185,9 @@ class WorldNode(Node):
         vx, vy = velocity_from_twist(msg)
         self.cmd_vel[name] = (vx, vy, time.monotonic())
 
-    def _on_recorder_ready(self, msg: Bool) -> None:
-        if msg.data and not self.recorder_ready:
-            self.get_logger().info("the recorder is ready")
+    def _on_recorder_ready(self, msg: String) -> None:
+        if msg.data == self.values["wait_for_recorder"] and not self.recorder_ready:
+            self.get_logger().info(f"the recorder of {msg.data} is ready")
             self.recorder_ready = True
 
     def _on_target_cmd(self, msg: Twist) -> None:
@@ -200,8 +201,16 @@ class WorldNode(Node):
     def _peers_present(self) -> bool:
         hunters = all(self.count_publishers(robot_topic(n, "command")) > 0
                       for n in self.world.names)
-        return hunters and self.recorder_ready \
+        # The recorder says it hears every topic; the world's side of each match must be
+        # there too (every world topic has the recorder among its subscribers).
+        recorded = self.recorder_ready and (not self.values["wait_for_recorder"] or all(
+            pub.get_subscription_count() > 0 for pub in self._topic_publishers()))
+        return hunters and recorded \
             and self.count_subscribers(STATE_TOPIC) > len(self.world.names)
+
+    def _topic_publishers(self) -> list[Any]:
+        return [self.state_pub, *self.pose_pubs, self.target_pub, self.clock_pub,
+                self.status_pub, self.marker_pub, self.scenario_pub]
 
     def _on_watchdog(self) -> None:
         if self.finished:
@@ -218,8 +227,7 @@ class WorldNode(Node):
                 self.started_at = now
                 for name in self.world.names:
                     self.last_answer[name] = now
-                if self.lockstep:
-                    self._publish_state()
+                self._publish_state()
             return
         if not self.lockstep:
             return
