@@ -1,0 +1,203 @@
+"""Failing nodes: each node of a hunt killed (SIGKILL) mid-hunt as a separate process.
+
+The graph runs as ``run_demo.sh`` runs it (one process a node, lockstep) on the test's own
+ROS domain; the test watches it from a node of its own. Every wait is bounded.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import signal
+from pathlib import Path
+
+import pytest
+from geometry_msgs.msg import Twist
+from std_msgs.msg import String
+
+from ros_testing import spin_until
+from wolfhunt_msgs.msg import HunterCommand, RoleArray, WorldState
+from wolfhunt_ros.core.config import default_scenario_path
+from wolfhunt_ros.launcher import DEFAULT_ENV, Supervisor
+from wolfhunt_ros.ros_common import COMMAND_QOS, LATCHED_QOS, STREAM_QOS
+from wolfhunt_ros.topics import RECORDER_READY_TOPIC, ROLES_TOPIC, STATE_TOPIC, robot_topic
+
+WAIT_SEC = 120.0
+ROBOTS = ("robot_1", "robot_2", "robot_3", "robot_4")
+#: A hunt that cannot end by itself (nobody gets within a capture radius of 1 cm).
+ENDLESS = "capture: {radius: 0.01}\nmax_iterations: 100000\n"
+WATCHER = "watcher"
+
+
+class Watcher:
+    """The test's view of a running graph: every state, role assignment and command."""
+
+    def __init__(self, node) -> None:
+        self.states: list[WorldState] = []
+        self.roles: list[RoleArray] = []
+        self.commands: list[HunterCommand] = []
+        self.cmd_vel: dict[str, list[Twist]] = {r: [] for r in ROBOTS}
+        subs = [node.create_subscription(WorldState, STATE_TOPIC, self.states.append,
+                                         STREAM_QOS),
+                node.create_subscription(RoleArray, ROLES_TOPIC, self.roles.append,
+                                         LATCHED_QOS)]
+        for r in ROBOTS:
+            subs.append(node.create_subscription(HunterCommand, robot_topic(r, "command"),
+                                                 self.commands.append, STREAM_QOS))
+            subs.append(node.create_subscription(Twist, robot_topic(r, "cmd_vel"),
+                                                 self.cmd_vel[r].append, COMMAND_QOS))
+        # Like a recorder, it tells the world (wait_for_recorder:=watcher) when it hears all.
+        ready = node.create_publisher(String, RECORDER_READY_TOPIC, LATCHED_QOS)
+
+        def announce() -> None:
+            if all(sub.get_publisher_count() > 0 for sub in subs):
+                ready.publish(String(data=WATCHER))
+                timer.cancel()
+
+        timer = node.create_timer(0.05, announce)
+
+    @property
+    def iteration(self) -> int:
+        return self.states[-1].iteration if self.states else -1
+
+    def active(self, robot: str) -> bool | None:
+        if not self.states:
+            return None
+        return bool(self.states[-1].robot_active[ROBOTS.index(robot)])
+
+
+class Graph:
+    """A hunt's nodes as processes, and the test's watcher of it."""
+
+    def __init__(self, tmp_path: Path, ros_context, ros_node, executor,
+                 endless: bool = True) -> None:
+        config = tmp_path / "scenario.yaml"
+        shutil.copy(default_scenario_path(), config)
+        if endless:
+            config.write_text(config.read_text().replace("max_iterations: 200\n", "") + ENDLESS)
+        self.summary = tmp_path / "summary.json"
+        env = {**DEFAULT_ENV, **os.environ, "ROS_DOMAIN_ID": str(ros_context.get_domain_id()),
+               "ROS_LOG_DIR": str(tmp_path / "ros")}
+        self.logs = tmp_path / "logs"
+        self.logs.mkdir()
+        self.supervisor = Supervisor(self.logs, env)
+        self.common = ["--ros-args", "-p", f"config:={config}"]
+        self.executor = executor
+        node = ros_node("watcher")
+        self.watcher = Watcher(node)
+        executor.add_node(node)
+
+    def start(self, label: str) -> None:
+        """Start ``world``, ``coordinator`` or a robot's hunter (``robot_1``, ``robot_1:2``)."""
+        node = label.split(":")[0]
+        if node in ROBOTS:
+            self.supervisor.start(label, "wolfhunt_ros.nodes.hunter",
+                                  [*self.common, "-r", f"__ns:=/{node}"])
+        elif node == "world":
+            self.supervisor.start(label, "wolfhunt_ros.nodes.world", [
+                *self.common, "-p", f"summary_path:={self.summary}",
+                "-p", f"wait_for_recorder:={WATCHER}"])
+        else:
+            self.supervisor.start(label, f"wolfhunt_ros.nodes.{node}", self.common)
+
+    def kill(self, label: str) -> None:
+        """SIGKILL a node's process."""
+        os.killpg(self.supervisor.procs[label].pid, signal.SIGKILL)
+        self.supervisor.procs[label].wait(timeout=WAIT_SEC)
+
+    def spin(self, predicate, what: str) -> None:
+        """Spin the watcher until ``predicate()`` holds; fail after WAIT_SEC."""
+        assert spin_until(self.executor, predicate, WAIT_SEC), f"timed out waiting for {what}"
+        failed = [label for label in self.supervisor.ended()
+                  if self.supervisor.procs[label].returncode not in (0, -signal.SIGKILL)]
+        assert not failed, f"{failed} failed; logs in {self.logs}"
+
+    def watch(self, seconds: float) -> None:
+        """Spin the watcher for ``seconds``, to see what else comes."""
+        spin_until(self.executor, lambda: False, seconds)
+
+
+@pytest.fixture
+def graph(tmp_path, ros_context, ros_node, ros_executor):
+    """A running, endless hunt (past its second iteration) of processes, stopped after."""
+    g = Graph(tmp_path, ros_context, ros_node, ros_executor)
+    try:
+        for label in ("world", "coordinator", *ROBOTS):
+            g.start(label)
+        g.spin(lambda: g.watcher.iteration >= 2, "the hunt to start")
+        yield g
+    finally:
+        killed = g.supervisor.stop_all()
+        assert killed == [], f"{killed} did not stop on SIGINT/SIGTERM"
+
+
+def test_a_killed_hunter_is_left_behind_and_rejoins_when_restarted(graph):
+    w = graph.watcher
+    graph.kill("robot_1")
+    graph.spin(lambda: w.active("robot_1") is False, "robot_1 to be marked inactive")
+    inactive_at = w.iteration
+    graph.spin(lambda: w.roles[-1].iteration > inactive_at, "roles without robot_1")
+    assert "robot_1" not in {a.robot for a in w.roles[-1].assignments}
+    assert w.roles[-1].leader != "robot_1"
+    graph.spin(lambda: w.iteration >= inactive_at + 3, "the hunt to go on with three robots")
+
+    graph.start("robot_1:restarted")
+    graph.spin(lambda: w.active("robot_1") is True, "robot_1 to answer again")
+    rejoined_at = w.iteration
+    graph.spin(lambda: w.roles[-1].iteration > rejoined_at, "roles with robot_1 again")
+    assert "robot_1" in {a.robot for a in w.roles[-1].assignments}
+
+
+def test_three_hunters_left_still_capture(tmp_path, ros_context, ros_node, ros_executor):
+    graph = Graph(tmp_path, ros_context, ros_node, ros_executor, endless=False)
+    try:
+        for label in ("world", "coordinator", *ROBOTS):
+            graph.start(label)
+        graph.spin(lambda: graph.watcher.iteration >= 1, "the hunt to start")
+        graph.kill("robot_1")
+        graph.spin(lambda: graph.supervisor.procs["world"].poll() is not None,
+                   "the hunt to end")
+    finally:
+        graph.supervisor.stop_all()
+    summary = json.loads(graph.summary.read_text())
+    assert summary["complete"] and summary["captured"], summary
+    assert "robot_1" not in summary["encircling"]
+
+
+def test_hunters_keep_their_roles_without_the_coordinator_then_follow_new_ones(graph):
+    w = graph.watcher
+    graph.kill("coordinator")
+    killed_at = w.iteration
+    graph.spin(lambda: w.iteration >= killed_at + 3, "the hunt to go on without roles")
+    last = w.roles[-1]
+    assert last.iteration <= killed_at + 1  # nobody assigned roles meanwhile
+    kept = {a.robot: a.role for a in last.assignments}
+    after = [c for c in w.commands if c.step > last.step]
+    assert after and all(c.role == kept[c.robot] for c in after)
+
+    graph.start("coordinator:restarted")
+
+    def followed() -> bool:
+        """Some new assignment that every hunter's answer to its step carries."""
+        for roles in w.roles:
+            if roles.step <= last.step:
+                continue
+            answers = {c.robot: c.role for c in w.commands if c.step == roles.step}
+            if answers == {a.robot: a.role for a in roles.assignments}:
+                return True
+        return False
+
+    graph.spin(followed, "the hunters to follow the restarted coordinator's roles")
+
+
+def test_hunters_command_a_stop_when_the_world_is_gone(graph):
+    w = graph.watcher
+    graph.kill("world")
+    moving = [r for r in ROBOTS if w.cmd_vel[r] and w.cmd_vel[r][-1] != Twist()]
+    assert moving, "no robot was moving when the world was killed"
+    graph.spin(lambda: all(w.cmd_vel[r][-1] == Twist() for r in moving),
+               "every moving hunter to command a stop")
+    counts = {r: len(w.cmd_vel[r]) for r in ROBOTS}
+    graph.watch(2.0)  # twice the pose timeout: the stop stays their last command
+    assert {r: len(w.cmd_vel[r]) for r in ROBOTS} == counts
