@@ -30,6 +30,7 @@ from wolfhunt_ros.bag import (
     trace_from_bag,
 )
 from wolfhunt_ros.core.config import default_scenario_path, load_scenario
+from wolfhunt_ros.core.io import read_jsonl
 from wolfhunt_ros.graph import build_graph
 from wolfhunt_ros.nodes.world import WorldNode
 from wolfhunt_ros.plot import scenario_of_bag
@@ -73,7 +74,8 @@ def test_a_lockstep_bag_holds_every_message_and_reproduces_the_trace(ros_context
     bag = BagWriter(tmp_path / "bag")
     recorder = RecorderNode(bag, topics, topics, context=ros_context)
     graph = build_graph(ros_context, config, seed=5,
-                        world_params={"wait_for_recorder": str(tmp_path / "bag")})
+                        world_params={"wait_for_recorder": str(tmp_path / "bag"),
+                                      "trace_path": str(tmp_path / "trace.jsonl")})
     published = count_publications(graph.nodes)
     published[SCENARIO_TOPIC] += 1  # latched, published in the world's constructor
     executor = ros_executor
@@ -93,7 +95,7 @@ def test_a_lockstep_bag_holds_every_message_and_reproduces_the_trace(ros_context
     assert all(published[t] > 0 for t in topics)
     assert bag_counts(tmp_path / "bag") == recorded
     assert independent_read(tmp_path / "bag") == recorded
-    assert trace_from_bag(tmp_path / "bag") == graph.world.trace
+    assert trace_from_bag(tmp_path / "bag") == read_jsonl(tmp_path / "trace.jsonl")
     assert scenario_of_bag(tmp_path / "bag") == graph.world.scenario
 
 

@@ -37,6 +37,36 @@ def write_jsonl(path: str | Path, rows: Iterable[Any]) -> None:
     _atomic_write(Path(path), (json.dumps(row, allow_nan=False) + "\n" for row in rows))
 
 
+class JsonlStream:
+    """A JSON Lines file written a line at a time, as ``<name>.partial`` until closed.
+
+    Each line is flushed as it is written, so a process that dies leaves every line so far
+    in the ``.partial`` file; :meth:`close` syncs the file and renames it to its name. The
+    memory used does not grow with the number of lines.
+    """
+
+    def __init__(self, path: str | Path) -> None:
+        self.path = Path(path)
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        self._partial = self.path.with_name(self.path.name + ".partial")
+        self._stream: io.TextIOWrapper | None = self._partial.open("w", encoding="utf-8")
+
+    def write(self, row: Any) -> None:
+        """Append one JSON document."""
+        assert self._stream is not None, "the stream is closed"
+        self._stream.write(json.dumps(row, allow_nan=False) + "\n")
+        self._stream.flush()
+
+    def close(self) -> None:
+        """Sync and rename the file to its name (once; later calls do nothing)."""
+        if self._stream is None:
+            return
+        os.fsync(self._stream.fileno())
+        self._stream.close()
+        self._stream = None
+        os.replace(self._partial, self.path)
+
+
 def write_csv(path: str | Path, header: Sequence[str], rows: Iterable[Sequence[Any]]) -> None:
     """Write a CSV file with a header line."""
     def lines() -> Iterable[str]:

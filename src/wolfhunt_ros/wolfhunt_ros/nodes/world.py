@@ -47,8 +47,8 @@ from ..convert import (
     world_state_msg,
 )
 from ..core.config import scenario_to_dict
-from ..core.engine import TraceLine, reported_decisions, summarize, trace_line
-from ..core.io import write_json, write_jsonl
+from ..core.engine import reported_decisions, summarize, trace_line
+from ..core.io import JsonlStream, write_json
 from ..core.world import CaptureResult, World
 from ..core.wsa import Decision, RoleState
 from ..markers import scene_markers
@@ -83,7 +83,9 @@ WORLD_PARAMS = (
     ParamDef("prey", "random", "The prey's motion: the paper's random walk, or teleop "
              "(it obeys a Twist on /target/cmd_vel).", choices=("random", "teleop")),
     ParamDef("summary_path", "", "Where to write the run's summary (JSON); empty: nowhere."),
-    ParamDef("trace_path", "", "Where to write the run's trace (JSON Lines); empty: nowhere."),
+    ParamDef("trace_path", "", "Where to write the run's trace (JSON Lines, a line per "
+             "iteration as it happens, in <path>.partial until the run ends); empty: "
+             "nowhere."),
     ParamDef("start_timeout", 30.0, "Seconds to wait for every hunter and the coordinator "
              "to appear before the first step; then the hunt starts with those present.",
              low=0.0, high=3600.0),
@@ -124,7 +126,8 @@ class WorldNode(Node):
         self.last_answer = dict.fromkeys(names, 0.0)
         self.cmd_vel: dict[str, tuple[float, float, float]] = {}
         self.target_cmd: tuple[float, float, float] | None = None
-        self.trace: list[TraceLine] = []
+        self.trace = JsonlStream(self.values["trace_path"]) if self.values["trace_path"] \
+            else None
         self.roles: RoleState | None = None
         self.capture: CaptureResult | None = None
         self.trails = {name: deque(maxlen=self.values["trail_length"])
@@ -271,8 +274,9 @@ class WorldNode(Node):
         reported = {n: decision_from_command(a) for n, a in self.answers.items()}
         self.decisions, self.roles = reported_decisions(world.names, world.positions,
                                                         reported, self.decisions)
-        self.trace.append(trace_line(world.iteration, world.target, world.names,
-                                     world.positions, self.roles, self.decisions))
+        if self.trace is not None:
+            self.trace.write(trace_line(world.iteration, world.target, world.names,
+                                        world.positions, self.roles, self.decisions))
         self.capture = world.capture()
         return self.capture.captured or world.iteration >= self.scenario.max_iterations
 
@@ -365,8 +369,8 @@ class WorldNode(Node):
     def _write_results(self, complete: bool) -> None:
         capture = self.capture or self.world.capture()
         summary = summarize(self.world, self.scenario.seed, capture, complete=complete)
-        if self.values["trace_path"]:
-            write_jsonl(self.values["trace_path"], self.trace)
+        if self.trace is not None:
+            self.trace.close()
         if self.values["summary_path"]:
             write_json(self.values["summary_path"], summary)
 
