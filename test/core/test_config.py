@@ -101,6 +101,12 @@ CASES = [
     (("timing",), {"decision_period": 0.0}, "timing.decision_period", "out of range"),
     (("workspace", "y_max"), -5.0, "workspace.y_max", "no area"),
     (("robots",), [], "robots", "expected a non-empty list"),
+    (("strategy",), "greedy", "strategy", "not a known strategy"),
+    (("strategy",), 3, "strategy", "not a known strategy"),
+    (("prey",), {"motion": "teleport"}, "prey.motion", "not a known choice"),
+    (("prey",), {"speed_ratio": 0.0}, "prey.speed_ratio", "out of range"),
+    (("prey",), {"flee_distance": -1.0}, "prey.flee_distance", "out of range"),
+    (("target", "start"), [], "target.start", "expected a point"),
 ]
 
 
@@ -137,26 +143,6 @@ def test_the_cli_refuses_bad_input_with_exit_2_and_one_line(tmp_path, capsys, pa
     assert out == ""
     assert err.count("\n") == 1 and "Traceback" not in err
     assert f"{field}: " in err and words in err and "allowed:" in err
-
-
-HUNT_CASES = [
-    (("strategy",), "greedy", "strategy", "not a known strategy"),
-    (("strategy",), 3, "strategy", "not a known strategy"),
-    (("prey",), {"motion": "teleport"}, "prey.motion", "not a known choice"),
-    (("prey",), {"speed_ratio": 0.0}, "prey.speed_ratio", "out of range"),
-    (("prey",), {"flee_distance": -1.0}, "prey.flee_distance", "out of range"),
-    (("target", "start"), [], "target.start", "expected a point"),
-]
-
-
-@pytest.mark.parametrize(("path", "value", "field", "words"), HUNT_CASES,
-                         ids=[f"{c[2]}:{c[3]}" for c in HUNT_CASES])
-def test_bad_strategy_and_prey_fields(paper_dict, path, value, field, words):
-    with pytest.raises(ConfigError) as info:
-        scenario_from_dict(edit(paper_dict, path, value))
-    assert info.value.field_path == field
-    assert words in info.value.problem
-    assert info.value.allowed
 
 
 def test_strategy_and_prey_model_from_the_file(paper_dict):

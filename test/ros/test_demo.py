@@ -8,6 +8,8 @@ import shutil
 import signal
 import subprocess
 import time
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 
 import pytest
@@ -88,8 +90,13 @@ def test_demo_captures_reproduces_the_core_and_leaves_no_process(tmp_path, confi
         assert picture.size == SUMMARY_SIZE
 
 
-@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
-def test_interrupted_demo_stops_everything_and_marks_results_incomplete(tmp_path, config, sig):
+@contextmanager
+def endless_demo(tmp_path: Path, config: Path) -> Iterator[tuple[subprocess.Popen, Path]]:
+    """A demo of a hunt that cannot end, started and past its recorder's handshake.
+
+    Yields the ``run_demo.sh`` process and its run folder; kills it if it is still running
+    after the block.
+    """
     config.write_text(config.read_text().replace("max_iterations: 200\n", "") + ENDLESS)
     out = tmp_path / "run"
     with reserved_domain_id() as domain_id:
@@ -99,12 +106,18 @@ def test_interrupted_demo_stops_everything_and_marks_results_incomplete(tmp_path
             text=True)
         try:
             wait_for_log(out / "logs" / "world.log", "/bag is ready")
-            demo.send_signal(sig)
-            output, _ = demo.communicate(timeout=RUN_TIMEOUT_SEC)
+            yield demo, out
         finally:
             if demo.poll() is None:
                 demo.kill()
-        leftovers = processes_mentioning(str(tmp_path))
+
+
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
+def test_interrupted_demo_stops_everything_and_marks_results_incomplete(tmp_path, config, sig):
+    with endless_demo(tmp_path, config) as (demo, out):
+        demo.send_signal(sig)
+        output, _ = demo.communicate(timeout=RUN_TIMEOUT_SEC)
+    leftovers = processes_mentioning(str(tmp_path))
     assert demo.returncode == 1, output
     assert leftovers == []
     summary = json.loads((out / "summary.json").read_text())
@@ -123,22 +136,11 @@ def test_demo_refuses_a_run_folder_that_holds_a_run(tmp_path):
 
 
 def test_a_recorder_gone_mid_hunt_fails_the_run(tmp_path, config):
-    config.write_text(config.read_text().replace("max_iterations: 200\n", "") + ENDLESS)
-    out = tmp_path / "run"
-    with reserved_domain_id() as domain_id:
-        demo = subprocess.Popen(
-            [str(DEMO), "--config", str(config), "--out", str(out)],
-            env=demo_env(domain_id), stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-            text=True)
-        try:
-            wait_for_log(out / "logs" / "world.log", "/bag is ready")
-            recorder = [pid for pid, line in processes_mentioning(str(out / "bag"))
-                        if "wolfhunt_ros.record" in line]
-            assert len(recorder) == 1, recorder
-            os.kill(recorder[0], signal.SIGTERM)
-            output, _ = demo.communicate(timeout=RUN_TIMEOUT_SEC)
-        finally:
-            if demo.poll() is None:
-                demo.kill()
+    with endless_demo(tmp_path, config) as (demo, out):
+        recorder = [pid for pid, line in processes_mentioning(str(out / "bag"))
+                    if "wolfhunt_ros.record" in line]
+        assert len(recorder) == 1, recorder
+        os.kill(recorder[0], signal.SIGTERM)
+        output, _ = demo.communicate(timeout=RUN_TIMEOUT_SEC)
     assert demo.returncode == 1, output
     assert "recorder ended before the hunt did" in output

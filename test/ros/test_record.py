@@ -129,18 +129,24 @@ def publish_after_ready(ros_node, ros_executor, recorder: subprocess.Popen, bag:
     assert pub.wait_for_all_acked(Duration(seconds=WAIT_SEC)), "the recorder did not ack"
 
 
-def test_a_stopped_recorder_closes_its_bag_with_every_message(ros_context, ros_node,
-                                                              ros_executor, tmp_path):
-    bag = tmp_path / "bag"
+def record_then_signal(ros_context, ros_node, ros_executor, bag: Path, sig) -> str:
+    """Record PUBLISHED poses, then send the recorder ``sig``; return what it printed."""
     recorder = start_recorder(ros_context, bag, "/test/pose")
     try:
         publish_after_ready(ros_node, ros_executor, recorder, bag)
-        recorder.send_signal(signal.SIGTERM)
+        recorder.send_signal(sig)
         output, _ = recorder.communicate(timeout=WAIT_SEC)
     finally:
         if recorder.poll() is None:
             recorder.kill()
-    assert recorder.returncode == 0, output
+    assert recorder.returncode == (0 if sig == signal.SIGTERM else -sig), output
+    return output
+
+
+def test_a_stopped_recorder_closes_its_bag_with_every_message(ros_context, ros_node,
+                                                              ros_executor, tmp_path):
+    bag = tmp_path / "bag"
+    output = record_then_signal(ros_context, ros_node, ros_executor, bag, signal.SIGTERM)
     assert f"{PUBLISHED} messages on 1 topics, bag closed" in output
     xs = [m.msg.position.x for m in read_bag(bag)]
     assert xs == [float(i) for i in range(PUBLISHED)]
@@ -149,14 +155,7 @@ def test_a_stopped_recorder_closes_its_bag_with_every_message(ros_context, ros_n
 def test_a_killed_recorder_leaves_a_bag_reported_as_incomplete(ros_context, ros_node,
                                                                ros_executor, tmp_path):
     bag = tmp_path / "bag"
-    recorder = start_recorder(ros_context, bag, "/test/pose")
-    try:
-        publish_after_ready(ros_node, ros_executor, recorder, bag)
-        recorder.kill()
-        recorder.communicate(timeout=WAIT_SEC)
-    finally:
-        if recorder.poll() is None:
-            recorder.kill()
+    record_then_signal(ros_context, ros_node, ros_executor, bag, signal.SIGKILL)
     try:
         open_bag(bag)
     except BagIncompleteError as exc:
