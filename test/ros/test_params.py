@@ -26,6 +26,19 @@ def test_run_time_change_out_of_range_is_refused_and_the_old_value_kept(ros_cont
         world.destroy_node()
 
 
+@pytest.mark.parametrize(("name", "bad", "kept"), [
+    ("pose_timeout", 0.0, 1.0), ("roles_timeout", -2.0, 2.0), ("pose_timeout", "soon", 1.0)])
+def test_a_hunter_refuses_bad_run_time_values_and_keeps_its_own(ros_context, name, bad, kept):
+    hunter = HunterNode(context=ros_context, namespace="robot_1")
+    try:
+        result = hunter.set_parameters([Parameter(name, value=bad)])[0]
+        assert not result.successful
+        assert name in result.reason or "type" in result.reason
+        assert hunter.get_parameter(name).value == kept
+    finally:
+        hunter.destroy_node()
+
+
 @pytest.mark.parametrize(("node", "params", "words"), [
     (WorldNode, [Parameter("mode", value="fast")], "mode must be one of lockstep, realtime"),
     (WorldNode, [Parameter("seed", value=-5)], "seed: .*out of range"),
