@@ -179,13 +179,19 @@ def read_bag(path: str | Path, topics: Iterable[str] | None = None) -> Iterator[
         reader.close()
 
 
-def bag_counts(path: str | Path) -> dict[str, int]:
-    """Messages per topic, as the bag's metadata states them."""
+def bag_topics(path: str | Path) -> dict[str, tuple[str, int]]:
+    """Each topic's type and message count, as the bag's metadata states them."""
     reader = open_bag(path)
     try:
-        return {topic: info.msgcount for topic, info in reader.topics.items()}
+        return {topic: (str(info.msgtype), info.msgcount)
+                for topic, info in reader.topics.items()}
     finally:
         reader.close()
+
+
+def bag_counts(path: str | Path) -> dict[str, int]:
+    """Messages per topic, as the bag's metadata states them."""
+    return {topic: count for topic, (_, count) in bag_topics(path).items()}
 
 
 def _xy(point: Any) -> tuple[float, float]:
@@ -200,12 +206,15 @@ def trace_from_bag(path: str | Path) -> list[TraceLine]:
     last role, as the world records it.
     """
     states: dict[int, Any] = {}
+    for m in read_bag(path, [STATE_TOPIC]):
+        if m.msg.decision:
+            states.setdefault(m.msg.step, m.msg)
+    # Only the answers to decision states: the memory stays a line's worth per iteration.
+    command_topics = [topic for topic, (msgtype, _) in bag_topics(path).items()
+                      if msgtype == f"{MSGS_PACKAGE}/msg/HunterCommand"]
     commands: dict[tuple[str, int], Any] = {}
-    for m in read_bag(path):
-        if m.topic == STATE_TOPIC:
-            if m.msg.decision:
-                states.setdefault(m.msg.step, m.msg)
-        elif m.msgtype == f"{MSGS_PACKAGE}/msg/HunterCommand":
+    for m in read_bag(path, command_topics):
+        if m.msg.step in states:
             commands.setdefault((m.msg.robot, m.msg.step), m.msg)
     if not states:
         raise BagError(f"{path} holds no decision state on {STATE_TOPIC}")
