@@ -13,8 +13,12 @@ Each control step it publishes the state (``/wolfhunt/state``, every ``/<robot>/
   robot; a command older than ``command_timeout`` seconds counts as zero (the robot stops).
 
 On each decision step it publishes the hunt status and the scene markers; when the hunt is
-over (capture or iteration limit) it writes the summary and the trace, publishes a final
-state with ``finished`` set and ends its run.
+over (capture or iteration limit) it writes the summary and closes the trace (streamed a
+line per iteration), publishes a final state with ``finished`` set and ends its run.
+
+With ``wait_for_recorder`` it takes its first step only once that recorder announces it
+hears every topic. Every command it receives is checked first; a bad one is dropped with a
+throttled warning (its hunter then counts as silent).
 """
 
 from __future__ import annotations
