@@ -1,11 +1,12 @@
 """The artificial potential field toward a virtual target (paper section 3.2, eqs. 9-19).
 
 The functions take rows of robots at once (NumPy arrays of shape ``(n, 2)``) and are
-written so that each row's result depends only on that row: element-wise operations, and
-sums accumulated in a fixed order (obstacle 0, 1, ...; robot 0, 1, ...), never NumPy
-reductions whose rounding can change with the array's shape. A hunter process computing
-its own row therefore gets, bit for bit, the value the headless simulator computes for all
-robots together.
+written so that each row's result depends only on that row: element-wise operations over
+a ``(robots, sources)`` array, and sums accumulated one source at a time in a fixed order
+(obstacle 0, 1, ...; robot 0, 1, ...; a running sum, ``np.add.accumulate``), never NumPy
+reductions whose rounding can change with the array's shape (``np.sum`` adds pairwise).
+A hunter process computing its own row therefore gets, bit for bit, the value the headless
+simulator computes for all robots together.
 """
 
 from __future__ import annotations
@@ -40,26 +41,56 @@ def repulsion_magnitude(distance: Array, influence: float, gain: float) -> Array
     return magnitude
 
 
-def _accumulate_repulsion(
-    force: Array, positions: Array, centres: Array, surface_offset: Array,
+def _offsets(positions: Array, centres: Array) -> tuple[Array, Array, Array]:
+    """Offsets ``q - c`` (x and y) and centre distances, shape ``(robots, sources)``."""
+    dx: Array = positions[:, 0, None] - centres[None, :, 0]
+    dy: Array = positions[:, 1, None] - centres[None, :, 1]
+    return dx, dy, np.sqrt(dx * dx + dy * dy)
+
+
+def _repulsion_terms(
+    terms: Array, offsets: tuple[Array, Array, Array], surface_offset: Array,
     influence: float, gain: float, skip: NDArray[np.int64] | None,
 ) -> None:
-    """Add each source's repulsion, in source order, to ``force`` (in place)."""
-    for j in range(centres.shape[0]):
-        dx = positions[:, 0] - centres[j, 0]
-        dy = positions[:, 1] - centres[j, 1]
-        centre_distance = np.sqrt(dx * dx + dy * dy)
-        magnitude = repulsion_magnitude(centre_distance - surface_offset[j], influence, gain)
-        if skip is not None:
-            magnitude = np.where(skip == j, 0.0, magnitude)
-        # Direction (q - o)/‖q - o‖. A robot exactly on an obstacle's centre is pushed
-        # along +x; two coincident robots apart along ±x, by their index order.
-        fallback = 1.0 if skip is None else np.where(skip > j, 1.0, -1.0)
-        safe = np.where(centre_distance > 0.0, centre_distance, 1.0)
-        ux = np.where(centre_distance > 0.0, dx / safe, fallback)
-        uy = np.where(centre_distance > 0.0, dy / safe, 0.0)
-        force[:, 0] += magnitude * ux
-        force[:, 1] += magnitude * uy
+    """Write each source's repulsion (eqs. 15-16/19) into ``terms[:, j, :]``, in place."""
+    dx, dy, centre_distance = offsets
+    magnitude = repulsion_magnitude(centre_distance - surface_offset[None, :], influence, gain)
+    # Direction (q - o)/‖q - o‖. A robot exactly on an obstacle's centre is pushed
+    # along +x; two coincident robots apart along ±x, by their index order.
+    fallback: float | Array = 1.0
+    if skip is not None:
+        source = np.arange(centre_distance.shape[1])
+        magnitude = np.where(skip[:, None] == source[None, :], 0.0, magnitude)
+        fallback = np.where(skip[:, None] > source[None, :], 1.0, -1.0)
+    apart = centre_distance > 0.0
+    safe = np.where(apart, centre_distance, 1.0)
+    terms[:, :, 0] = magnitude * np.where(apart, dx / safe, fallback)
+    terms[:, :, 1] = magnitude * np.where(apart, dy / safe, 0.0)
+
+
+def _repulsion(
+    positions: Array,
+    self_indices: NDArray[np.int64],
+    robot_positions: Array,
+    obstacles: Array,
+    params: ApfParams,
+    robot_radius: float,
+    obstacle_offsets: tuple[Array, Array, Array],
+) -> Array:
+    """:func:`repulsive_force` given the robots' offsets from the obstacles."""
+    n_obstacles = obstacles.shape[0]
+    # Column 0 is the zero the sum starts from, then obstacles 0, 1, ..., then robots 0,
+    # 1, ...; the running sum along the columns adds them one at a time, in that order.
+    terms = np.empty((positions.shape[0], 1 + n_obstacles + robot_positions.shape[0], 2))
+    terms[:, 0, :] = 0.0
+    _repulsion_terms(terms[:, 1:1 + n_obstacles], obstacle_offsets,
+                     obstacles[:, 2] + robot_radius, params.obstacle_influence,
+                     params.repulsion, None)
+    robot_offset = np.full(robot_positions.shape[0], 2.0 * robot_radius)
+    _repulsion_terms(terms[:, 1 + n_obstacles:], _offsets(positions, robot_positions),
+                     robot_offset, params.robot_influence, params.repulsion, self_indices)
+    force: Array = np.add.accumulate(terms, axis=1)[:, -1, :]
+    return force
 
 
 def repulsive_force(
@@ -79,13 +110,8 @@ def repulsive_force(
     ``‖q - q_k‖ - 2·robot_radius``. ``obstacles`` has rows ``(x, y, radius)``; the row of
     ``robot_positions`` at ``self_indices[i]`` is robot ``i`` itself and is skipped.
     """
-    force = np.zeros_like(positions)
-    _accumulate_repulsion(force, positions, obstacles[:, :2], obstacles[:, 2] + robot_radius,
-                          params.obstacle_influence, params.repulsion, None)
-    robot_offset = np.full(robot_positions.shape[0], 2.0 * robot_radius)
-    _accumulate_repulsion(force, positions, robot_positions, robot_offset,
-                          params.robot_influence, params.repulsion, self_indices)
-    return force
+    return _repulsion(positions, self_indices, robot_positions, obstacles, params,
+                      robot_radius, _offsets(positions, obstacles[:, :2]))
 
 
 def saturate(velocity: Array, max_speed: float | Array) -> Array:
@@ -96,6 +122,16 @@ def saturate(velocity: Array, max_speed: float | Array) -> Array:
     return result
 
 
+def _clearance_cap(centre_distance: Array, obstacles: Array, robot_radius: float,
+                   max_speed: float, fraction: float, dt: float) -> Array:
+    """:func:`clearance_speed_limit` given the centre distances to the obstacles."""
+    clearance = np.min(centre_distance - obstacles[None, :, 2] - robot_radius, axis=1,
+                       initial=np.inf)
+    cap: Array = np.where(clearance > 0.0,
+                          np.minimum(max_speed, fraction * clearance / dt), max_speed)
+    return cap
+
+
 def clearance_speed_limit(positions: Array, obstacles: Array, robot_radius: float,
                           max_speed: float, fraction: float, dt: float) -> Array:
     """Per-row speed cap so that one step covers at most ``fraction`` of the clearance.
@@ -104,15 +140,8 @@ def clearance_speed_limit(positions: Array, obstacles: Array, robot_radius: floa
     with the cap it shrinks by at most ``fraction`` per step and so never reaches zero. A
     robot already in contact is not capped (its repulsion pushes it out). Beyond the paper.
     """
-    clearance = np.full(positions.shape[0], np.inf)
-    for j in range(obstacles.shape[0]):
-        dx = positions[:, 0] - obstacles[j, 0]
-        dy = positions[:, 1] - obstacles[j, 1]
-        clearance = np.minimum(clearance, np.sqrt(dx * dx + dy * dy) - obstacles[j, 2]
-                               - robot_radius)
-    cap: Array = np.where(clearance > 0.0,
-                          np.minimum(max_speed, fraction * clearance / dt), max_speed)
-    return cap
+    return _clearance_cap(_offsets(positions, obstacles[:, :2])[2], obstacles, robot_radius,
+                          max_speed, fraction, dt)
 
 
 def apf_velocity(
@@ -132,9 +161,10 @@ def apf_velocity(
     "independent of dynamic constraints of the robot model"). The saturation is tightened
     near obstacles by :func:`clearance_speed_limit` for a control step of ``dt`` seconds.
     """
+    offsets = _offsets(positions, obstacles[:, :2])  # shared by repulsion and the cap
     force = attractive_force(positions, virtual_targets, params.attraction)
-    force += repulsive_force(positions, self_indices, robot_positions, obstacles, params,
-                             robot_radius)
-    limit = clearance_speed_limit(positions, obstacles, robot_radius, max_speed,
-                                  params.clearance_step, dt)
+    force += _repulsion(positions, self_indices, robot_positions, obstacles, params,
+                        robot_radius, offsets)
+    limit = _clearance_cap(offsets[2], obstacles, robot_radius, max_speed,
+                           params.clearance_step, dt)
     return saturate(force, limit)

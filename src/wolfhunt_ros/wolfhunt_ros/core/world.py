@@ -184,6 +184,7 @@ class Metrics:
         self.collisions = 0
         self.path_length = [0.0] * len(self.names)
         self._in_contact: set[tuple[str, int, int]] = set()
+        self._pairs = np.triu_indices(len(self.names), k=1)  # each pair of robots once
 
     def observe(self, positions: Array, previous: Array | None = None) -> None:
         """Account for one state (and the step that led to it from ``previous``)."""
@@ -198,14 +199,13 @@ class Metrics:
                    - self._obstacles[None, :, 2] - self._radius)
             self.min_obstacle_clearance = min(self.min_obstacle_clearance, float(gap.min()))
             contacts.update(("obstacle", int(i), int(j)) for i, j in np.argwhere(gap < 0.0))
-        n = positions.shape[0]
-        if n > 1:
+        if positions.shape[0] > 1:
             diff = positions[:, None, :] - positions[None, :, :]
-            gap = np.sqrt((diff ** 2).sum(axis=2)) - 2.0 * self._radius
-            upper = np.triu_indices(n, k=1)
-            self.min_robot_separation = min(self.min_robot_separation, float(gap[upper].min()))
-            contacts.update(("robot", int(i), int(j)) for i, j in zip(*upper, strict=True)
-                            if gap[i, j] < 0.0)
+            pair_gap = (np.sqrt((diff ** 2).sum(axis=2)) - 2.0 * self._radius)[self._pairs]
+            self.min_robot_separation = min(self.min_robot_separation, float(pair_gap.min()))
+            touching = np.flatnonzero(pair_gap < 0.0)
+            contacts.update(("robot", int(self._pairs[0][k]), int(self._pairs[1][k]))
+                            for k in touching)
         self.collisions += len(contacts - self._in_contact)
         self._in_contact = contacts
 
