@@ -24,7 +24,8 @@ from rclpy.exceptions import (
     InvalidParameterValueException,
     InvalidTopicNameException,
 )
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.executors import ExternalShutdownException
+from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -41,6 +42,13 @@ from .core.config import (
 
 #: Longest wait of a finishing node for its last messages to be acknowledged.
 FLUSH_SEC = 2.0
+
+#: The executor a node process spins (:func:`run_node`). rclpy's EventsExecutor dispatches
+#: from C++ instead of rebuilding a wait set in Python at every ``spin_once``: it halves
+#: the round trip between two processes and the lockstep step time, and about halves a
+#: real-time hunter's CPU use (``scripts/bench_graph.py``, README "Measured"). Its
+#: ``spin()`` does not return on SIGTERM with these wheels; a ``spin_once`` loop does.
+NodeExecutor = EventsExecutor
 
 # Every message of a lockstep run matters (the bag must hold them all): reliable, with a
 # queue longer than the handful of messages in flight in one step.
@@ -254,7 +262,7 @@ def run_node(factory: Callable[[], Node], args: Sequence[str] | None = None) -> 
     code = 0
     try:
         node = factory()
-        executor = SingleThreadedExecutor()
+        executor = NodeExecutor()
         executor.add_node(node)
         while rclpy.ok() and not getattr(node, "finished", False):
             executor.spin_once(timeout_sec=0.1)
