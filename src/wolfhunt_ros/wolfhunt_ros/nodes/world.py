@@ -11,6 +11,9 @@ Each control step it publishes the state (``/wolfhunt/state``, every ``/<robot>/
   answers are missing.
 * **realtime**: a timer at the control rate integrates the newest ``cmd_vel`` of each
   robot; a command older than ``command_timeout`` seconds counts as zero (the robot stops).
+  At each tick a robot whose newest ``HunterCommand`` does not answer the state of the
+  previous tick (it came later than one control period, or never) counts as late; the
+  count is logged when the hunt is over.
 
 On each decision step it publishes the hunt status and the scene markers; when the hunt is
 over (capture or iteration limit) it writes the summary and the trace, publishes a final
@@ -135,6 +138,8 @@ class WorldNode(Node):
         self.started = False
         self.created = self.started_at = time.monotonic()
         self.published_at = 0.0
+        self.late_commands = 0  # realtime: robots' answers missing at a tick
+        self.command_ticks = 0  # realtime: answers expected (robots x ticks)
 
         self.state_pub = self.create_publisher(WorldState, STATE_TOPIC, STREAM_QOS)
         self.pose_pubs = [self.create_publisher(Pose, robot_topic(n, "pose"), STREAM_QOS)
@@ -153,8 +158,10 @@ class WorldNode(Node):
         for name in names:
             self.create_subscription(HunterCommand, robot_topic(name, "command"),
                                      self._on_command, STREAM_QOS)
-            self.create_subscription(Twist, robot_topic(name, "cmd_vel"),
-                                     lambda msg, n=name: self._on_cmd_vel(n, msg), COMMAND_QOS)
+            if not self.lockstep:  # lockstep integrates the commands' velocities
+                self.create_subscription(Twist, robot_topic(name, "cmd_vel"),
+                                         lambda msg, n=name: self._on_cmd_vel(n, msg),
+                                         COMMAND_QOS)
         if self.teleop:
             self.create_subscription(Twist, TARGET_CMD_TOPIC, self._on_target_cmd,
                                      COMMAND_QOS)
@@ -228,6 +235,10 @@ class WorldNode(Node):
                                               else ", without the recorder"))
                 self.started = True
                 self.started_at = now
+                present = sum(self.count_publishers(robot_topic(n, "command")) > 0
+                              for n in self.world.names)
+                self.get_logger().info(f"hunt started: {present} of "
+                                       f"{len(self.world.names)} hunters present")
                 for name in self.world.names:
                     self.last_answer[name] = now
                 self._publish_state()
@@ -286,6 +297,8 @@ class WorldNode(Node):
         if decision and self._record_decision():
             self._finish()
             return
+        if not self.lockstep:
+            self._count_late()
         world.apply_velocities(self._velocities())
         if self.teleop and self.target_cmd is not None and \
                 time.monotonic() - self.target_cmd[2] <= self.get_parameter(
@@ -296,6 +309,13 @@ class WorldNode(Node):
         if self.lockstep:
             self.answers = {}  # the next step needs fresh answers
         self._publish_state()
+
+    def _count_late(self) -> None:
+        """Count the robots whose answer to the previous tick's state is not in."""
+        step = self.world.step
+        self.command_ticks += len(self.world.names)
+        self.late_commands += sum(name not in self.answers or self.answers[name].step != step
+                                  for name in self.world.names)
 
     # -- outputs ------------------------------------------------------------------------
 
@@ -365,6 +385,11 @@ class WorldNode(Node):
         self.get_logger().info(
             f"hunt over: {outcome}; {self.world.iteration} iterations in {elapsed:.2f} s "
             f"({self.world.iteration / max(elapsed, 1e-9):.1f} iterations/s)")
+        if not self.lockstep:
+            late, ticks = self.late_commands, self.command_ticks
+            self.get_logger().info(
+                f"realtime: {late} of {ticks} commands late or missing "
+                f"({100 * late / max(ticks, 1):.2f}%), {self.world.step} control steps")
 
     def _write_results(self, complete: bool) -> None:
         capture = self.capture or self.world.capture()
