@@ -28,14 +28,17 @@ def hunt(context, config, seed, tmp_path, robots=None, **world_params):
         graph.add_to(executor)
         done = spin_until(executor, lambda: graph.world.finished, HUNT_TIMEOUT_SEC)
         assert done, f"the hunt did not end within {HUNT_TIMEOUT_SEC} s"
+        world = graph.world
+        counts = {"steps": world.world.step, "late": world.late_commands,
+                  "answers": world.command_ticks}
     finally:
         executor.shutdown(timeout_sec=5.0)
         graph.destroy()
-    return read_jsonl(trace), yaml.safe_load(summary.read_text())
+    return read_jsonl(trace), yaml.safe_load(summary.read_text()), counts
 
 
 def test_paper_scenario_ends_in_capture(ros_context, tmp_path):
-    trace, summary = hunt(ros_context, default_scenario_path(), 0, tmp_path)
+    trace, summary, _ = hunt(ros_context, default_scenario_path(), 0, tmp_path)
     assert summary["captured"] and summary["complete"]
     assert summary["collisions"] == 0
     assert len(trace) == summary["iterations"] + 1
@@ -54,18 +57,22 @@ def three_robot_config(tmp_path):
 @pytest.mark.parametrize("seed", [1, 7])
 def test_lockstep_trace_equals_the_core_trace(ros_context, tmp_path, robots, seed):
     config = default_scenario_path() if robots == 4 else three_robot_config(tmp_path)
-    trace, summary = hunt(ros_context, config, seed, tmp_path)
+    trace, summary, counts = hunt(ros_context, config, seed, tmp_path)
     expected = run(dataclasses.replace(load_scenario(config)), seed)
     assert trace == expected.trace  # floats compared exactly, to the last bit
     assert summary == expected.summary
+    assert counts["answers"] == 0  # late commands are a real-time count
 
 
 def test_realtime_runs_at_the_control_rate_and_a_silent_robot_stops(ros_context, tmp_path):
     # Hunters for three of the four robots; robot_4 never gets a command and must not move.
-    trace, summary = hunt(ros_context, default_scenario_path(), 0, tmp_path,
-                          robots=["robot_1", "robot_2", "robot_3"], mode="realtime",
-                          max_iterations=3, start_timeout=1.0)
+    trace, summary, counts = hunt(ros_context, default_scenario_path(), 0, tmp_path,
+                                  robots=["robot_1", "robot_2", "robot_3"], mode="realtime",
+                                  max_iterations=3, start_timeout=1.0)
     assert summary["complete"] and summary["iterations"] <= 3
     assert len(trace) == summary["iterations"] + 1
     assert summary["path_length"]["robot_4"] == 0.0
     assert all(summary["path_length"][f"robot_{i}"] > 0.0 for i in (1, 2, 3))
+    # Every tick expects an answer from each of the four robots; robot_4's never comes.
+    assert counts["answers"] == 4 * counts["steps"] > 0
+    assert counts["steps"] <= counts["late"] <= counts["answers"]
