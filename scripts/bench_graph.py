@@ -89,6 +89,7 @@ def round_trip(samples: int) -> dict[str, Any]:
     scenario = load_scenario(default_scenario_path())
     positions = np.array([r.start for r in scenario.robots])
     times, lost = [], 0
+    cpu = 0.0
     try:
         deadline = time.monotonic() + WAIT_SEC
         while (publisher.get_subscription_count() == 0
@@ -97,6 +98,8 @@ def round_trip(samples: int) -> dict[str, Any]:
                 raise RuntimeError("the pong process did not appear")
             executor.spin_once(timeout_sec=0.05)
         for k in range(samples + 100):
+            if k == 100:
+                cpu = time.process_time() + (cpu_ticks(child.pid) or 0) / TICKS
             msg = world_state_msg(StateSnapshot(
                 step=k, iteration=0, decision=False, names=scenario.robot_names,
                 positions=positions, active=(True,) * 4, target=scenario.target.starts[0],
@@ -110,6 +113,7 @@ def round_trip(samples: int) -> dict[str, Any]:
                 lost += 1
             elif k >= 100:
                 times.append(time.perf_counter() - start)
+        cpu = time.process_time() + (cpu_ticks(child.pid) or 0) / TICKS - cpu
         publisher.publish(WorldState(robot_names=["stop"], finished=True))
         child.wait(timeout=10.0)
     finally:
@@ -120,7 +124,8 @@ def round_trip(samples: int) -> dict[str, Any]:
         rclpy.try_shutdown(context=context)
     times.sort()
     return {"samples": len(times), "lost": lost, "median_sec": statistics.median(times),
-            "p99_sec": times[int(0.99 * (len(times) - 1))], "executor": NodeExecutor.__name__}
+            "p99_sec": times[int(0.99 * (len(times) - 1))], "executor": NodeExecutor.__name__,
+            "cpu_sec_per_round_trip": cpu / samples}
 
 
 def graph_env() -> dict[str, str]:
@@ -149,7 +154,7 @@ def write_config(folder: Path, n_robots: int, iterations: int, control_rate: flo
 
 
 def lockstep_in_process(config: Path) -> dict[str, Any]:
-    """One lockstep hunt with every node in this process, on one executor."""
+    """One lockstep hunt with every node in this process, on one executor; its CPU time."""
     for key, value in DEFAULT_ENV.items():
         os.environ.setdefault(key, value)
     context = Context()
@@ -159,17 +164,21 @@ def lockstep_in_process(config: Path) -> dict[str, Any]:
     try:
         graph.add_to(executor)
         deadline = time.monotonic() + 600.0
+        cpu = None
         while not graph.world.finished and time.monotonic() < deadline:
             executor.spin_once(timeout_sec=0.1)
-        if not graph.world.finished:
+            if cpu is None and graph.world.started:
+                cpu = time.process_time()
+        if not graph.world.finished or cpu is None:
             raise RuntimeError(f"the in-process hunt of {config.name} did not end in 600 s")
         elapsed = time.monotonic() - graph.world.started_at
+        cpu = time.process_time() - cpu
         steps = graph.world.world.step
     finally:
         executor.shutdown(timeout_sec=5.0)
         graph.destroy()
         rclpy.try_shutdown(context=context)
-    return {"steps": steps, "seconds": elapsed}
+    return {"steps": steps, "seconds": elapsed, "cpu_seconds": cpu}
 
 
 def launch(config: Path, out: Path, realtime: bool, sample_sec: float) -> dict[str, Any]:
@@ -209,8 +218,9 @@ def launch(config: Path, out: Path, realtime: bool, sample_sec: float) -> dict[s
                               "seconds": float(over.group(2)), "processes": {}}
     for name, (t1, cpu1, rss) in last.items():
         t0, cpu0 = first[name]
-        share = (cpu1 - cpu0) / TICKS / (t1 - t0) if t1 > t0 else None
-        result["processes"][name] = {"cpu_share": share, "rss_mib": rss / 1024}
+        if t1 > t0:
+            result["processes"][name] = {"cpu_share": (cpu1 - cpu0) / TICKS / (t1 - t0),
+                                         "rss_mib": rss / 1024}
     late = LATE.search(text)
     if late is not None:
         result["late"], result["commands"] = int(late.group(1)), int(late.group(2))
@@ -246,8 +256,9 @@ def main() -> None:
                         help="round trips timed (default 2000)")
     parser.add_argument("--robots", type=int, nargs="+", default=[4, 8, 16],
                         help="lockstep robot counts (default 4 8 16)")
-    parser.add_argument("--iterations", type=int, default=30,
-                        help="lockstep iterations per hunt, 10 control steps each (default 30)")
+    parser.add_argument("--iterations", type=int, default=100,
+                        help="lockstep iterations per hunt, 10 control steps each "
+                        "(default 100)")
     parser.add_argument("--realtime-robots", type=int, nargs="+", default=[4, 8, 16, 32],
                         help="real-time hunter counts (default 4 8 16 32)")
     parser.add_argument("--realtime-seconds", type=int, default=30,
@@ -266,25 +277,32 @@ def main() -> None:
         print(f"round trip WorldState -> HunterCommand between two processes "
               f"({floor['executor']}, {floor['samples']} samples): median "
               f"{floor['median_sec'] * 1e3:.3f} ms, p99 {floor['p99_sec'] * 1e3:.3f} ms, "
-              f"{floor['lost']} lost")
+              f"{floor['lost']} lost; CPU {floor['cpu_sec_per_round_trip'] * 1e3:.3f} ms "
+              "per round trip (both processes)")
         rows = []
-        print(f"\nlockstep, {args.iterations} iterations; step time / round-trip median")
-        print(f"{'robots':>6} {'where':>10} {'steps/s':>8} {'step ms':>8} {'x floor':>8}")
+        print(f"\nlockstep, {args.iterations} iterations of 10 steps; x floor: step time / "
+              "round-trip median; CPU: of every process, per step")
+        print(f"{'robots':>6} {'processes':>9} {'steps/s':>8} {'step ms':>8} {'x floor':>8} "
+              f"{'CPU ms':>7}")
         for n_robots in args.robots:
             config = write_config(folder, n_robots, args.iterations, 10.0)
             for where in ("one", "separate"):
                 if where == "one":
                     run = lockstep_in_process(config)
                     steps, seconds = run["steps"], run["seconds"]
+                    cpu = run["cpu_seconds"] / steps
                 else:
-                    run = launch(config, folder / f"lockstep-{n_robots}", False, 0.5)
+                    run = launch(config, folder / f"lockstep-{n_robots}", False, 0.1)
                     steps, seconds = run["iterations"] * 10, run["seconds"]
+                    cpu = sum(p["cpu_share"] for p in run["processes"].values()) \
+                        * seconds / steps
                 step = seconds / steps
                 rows.append({"robots": n_robots, "processes": where, "steps": steps,
                              "seconds": seconds, "step_sec": step,
-                             "ratio_to_floor": step / floor["median_sec"]})
-                print(f"{n_robots:>6} {where:>10} {1 / step:>8.0f} {step * 1e3:>8.2f} "
-                      f"{step / floor['median_sec']:>8.1f}")
+                             "ratio_to_floor": step / floor["median_sec"],
+                             "cpu_sec_per_step": cpu})
+                print(f"{n_robots:>6} {where:>9} {1 / step:>8.0f} {step * 1e3:>8.2f} "
+                      f"{step / floor['median_sec']:>8.1f} {cpu * 1e3:>7.2f}")
         results["lockstep"] = rows
         rows = []
         print(f"\nreal time at 20 Hz, {args.realtime_seconds} s per hunt; CPU in % of one "

@@ -166,8 +166,8 @@ class WorldNode(Node):
             self.create_subscription(Twist, TARGET_CMD_TOPIC, self._on_target_cmd,
                                      COMMAND_QOS)
         self.create_timer(0.02, self._on_watchdog)
-        if not self.lockstep:
-            self.create_timer(self.scenario.control_period, self._on_realtime_tick)
+        self.tick_timer = None if self.lockstep else self.create_timer(
+            self.scenario.control_period, self._on_realtime_tick)
         self.get_logger().info(
             f"world ready: {len(names)} robots, seed {self.scenario.seed}, "
             f"{self.values['mode']}, prey {self.values['prey']}")
@@ -235,6 +235,8 @@ class WorldNode(Node):
                                               else ", without the recorder"))
                 self.started = True
                 self.started_at = now
+                if self.tick_timer is not None:
+                    self.tick_timer.reset()  # the first tick a full period after the state
                 present = sum(self.count_publishers(robot_topic(n, "command")) > 0
                               for n in self.world.names)
                 self.get_logger().info(f"hunt started: {present} of "
