@@ -2,7 +2,7 @@
 # Run every benchmark: the headless core (scripts/bench_core.py), then the node graph
 # (scripts/bench_graph.py: round-trip floor, lockstep, real time at 20 Hz). Prints their
 # tables and writes core.json and graph.json into the output folder (default bench/;
-# --out DIR names another). Takes about ten minutes; run it on an otherwise idle machine.
+# --out DIR names another). Takes about four minutes; run it on an otherwise idle machine.
 # The graph runs in the domain ROS_DOMAIN_ID names (default 0). Sets the workspace up first.
 set -euo pipefail
 

@@ -14,7 +14,7 @@ Three measurements, in one run, printed as tables and written to ``--out`` (JSON
   answer the previous tick's state), the control rate achieved, and each process's CPU use
   (``/proc/<pid>/stat``) and resident memory (``/proc/<pid>/status``) during the hunt.
 
-Not a test: the defaults take about six minutes. ``ROS_DOMAIN_ID`` picks the domain.
+Not a test: the defaults take about three minutes. ``ROS_DOMAIN_ID`` picks the domain.
 """
 
 from __future__ import annotations
