@@ -44,10 +44,10 @@ from .core.config import (
 FLUSH_SEC = 2.0
 
 #: The executor a node process spins (:func:`run_node`). rclpy's EventsExecutor dispatches
-#: from C++ instead of rebuilding a wait set in Python at every ``spin_once``: it halves
-#: the round trip between two processes and the lockstep step time, and about halves a
-#: real-time hunter's CPU use (``scripts/bench_graph.py``, README "Measured"). Its
-#: ``spin()`` does not return on SIGTERM with these wheels; a ``spin_once`` loop does.
+#: from C++ instead of rebuilding a wait set in Python at every ``spin_once``: against the
+#: SingleThreadedExecutor, a lockstep step takes 28% (4 robots) to 49% (16) less time and a
+#: round trip 39% less CPU (``scripts/bench_graph.py``, README "Measured"). Its ``spin()``
+#: does not return on SIGTERM with these wheels; a ``spin_once`` loop does.
 NodeExecutor = EventsExecutor
 
 # Every message of a lockstep run matters (the bag must hold them all): reliable, with a
