@@ -86,7 +86,7 @@ class RecorderNode(Node):
         self.skipped: set[str] = set()
         self.ready = False
         self.ready_pub = self.create_publisher(String, RECORDER_READY_TOPIC, LATCHED_QOS)
-        self.create_timer(discovery_period, self._discover)
+        self.discovery = self.create_timer(discovery_period, self._discover)
         self._discover()
 
     def _discover(self) -> None:
@@ -206,6 +206,8 @@ def _record(node: RecorderNode, stop: _Stop) -> None:
     executor.add_node(node)
     while not stop.requested and rclpy.ok():
         executor.spin_once(timeout_sec=0.1)
+    # Only the subscriptions may run now, so a spin that records nothing means none is left.
+    node.discovery.cancel()
     deadline = time.monotonic() + DRAIN_SEC
     while time.monotonic() < deadline:  # until one spin finds nothing to record
         before = sum(node.bag.counts.values())
