@@ -11,6 +11,7 @@ Exit codes: 0 done (or Ctrl-C), 1 fewer messages than asked for (or none) arrive
 from __future__ import annotations
 
 import argparse
+import array
 import sys
 import time
 from collections.abc import Sequence
@@ -37,7 +38,7 @@ def message_to_data(msg: Any) -> Any:
         return list(msg)
     if isinstance(msg, np.ndarray):
         return msg.tolist()
-    if isinstance(msg, (list, tuple)) or type(msg).__name__ == "array":
+    if isinstance(msg, (list, tuple, array.array)):
         return [message_to_data(item) for item in msg]
     return msg
 
