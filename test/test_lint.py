@@ -1,4 +1,4 @@
-"""Lint: ruff (pycodestyle, pyflakes, isort, pep257 docstrings, bugbear, pyupgrade)."""
+"""Lint: ruff (pycodestyle, pyflakes, isort, pep257 docstrings, bugbear, pyupgrade, quotes)."""
 
 from __future__ import annotations
 
@@ -11,14 +11,14 @@ REPO = Path(__file__).resolve().parent.parent
 
 def test_ruff_check() -> None:
     """``ruff check`` finds nothing in src/, test/ and scripts/ (configuration: ruff.toml)."""
-    ruff = Path(sys.executable).parent / 'ruff'
-    assert ruff.is_file(), f'ruff not found next to {sys.executable}: run scripts/setup.sh'
+    ruff = Path(sys.executable).parent / "ruff"
+    assert ruff.is_file(), f"ruff not found next to {sys.executable}: run scripts/setup.sh"
     result = subprocess.run(
-        [str(ruff), 'check', '--no-cache', '--output-format=concise', 'src', 'test', 'scripts'],
+        [str(ruff), "check", "--no-cache", "--output-format=concise", "src", "test", "scripts"],
         cwd=REPO,
         capture_output=True,
         text=True,
         timeout=120,
         check=False,
     )
-    assert result.returncode == 0, f'ruff check failed:\n{result.stdout}{result.stderr}'
+    assert result.returncode == 0, f"ruff check failed:\n{result.stdout}{result.stderr}"

@@ -104,7 +104,7 @@ def load_scenario_paper():
     return load_scenario(default_scenario_path())
 
 
-@settings(max_examples=300, deadline=None)
+@settings(max_examples=300)
 @given(st.lists(st.tuples(coords, coords), min_size=1, max_size=4), coords, coords)
 def test_a_robot_never_ends_a_control_step_inside_an_obstacle(starts, vx, vy):
     """No body ever overlaps an obstacle after a control step.
@@ -186,7 +186,7 @@ def test_the_tighter_of_the_obstacle_and_the_robot_cap_holds():
 corner = st.floats(min_value=0.2, max_value=4.0, allow_nan=False)  # bodies inside the walls
 
 
-@settings(max_examples=200, deadline=None)
+@settings(max_examples=200)
 @given(st.lists(st.tuples(corner, corner), min_size=2, max_size=12), corner, corner)
 def test_robots_never_touch_each_other_after_a_control_step(starts, vx, vy):
     """No two bodies ever overlap: the guard shares every gap between the two robots.

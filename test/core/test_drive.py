@@ -136,7 +136,7 @@ def test_start_headings_face_the_nearest_prey_unless_given():
         [math.pi / 2, 4.0 - 2.0 * math.pi, math.pi / 2, 0.0])
 
 
-@settings(max_examples=100, deadline=None)
+@settings(max_examples=100)
 @given(st.lists(st.tuples(st.floats(0.0, 20.0), st.floats(0.0, 20.0), angle, angle,
                           st.floats(0.0, 20.0), st.floats(0.0, 20.0)),
                 min_size=1, max_size=10))
@@ -170,7 +170,7 @@ def test_the_brain_commands_what_the_headless_loop_integrates():
 corner = st.floats(min_value=0.2, max_value=4.0, allow_nan=False)
 
 
-@settings(max_examples=200, deadline=None)
+@settings(max_examples=200)
 @given(st.lists(st.tuples(corner, corner, angle), min_size=1, max_size=12),
        st.floats(0.0, 20.0), st.floats(0.0, 20.0))
 def test_a_robot_that_cannot_move_sideways_never_touches_anything(starts, vx, vy):

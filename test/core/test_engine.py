@@ -36,7 +36,7 @@ def paper():
     return load_scenario(default_scenario_path())
 
 
-@settings(max_examples=10, deadline=None)
+@settings(max_examples=10)
 @given(st.integers(min_value=0, max_value=2**32))
 def test_same_seed_same_trace(seed):
     scenario = load_scenario(default_scenario_path())

@@ -11,7 +11,7 @@ from wolfhunt_ros.core.config import scenario_from_dict, scenario_to_dict
 from wolfhunt_ros.core.generate import random_scenario
 
 
-@settings(max_examples=60, deadline=None)
+@settings(max_examples=60)
 @given(seed=st.integers(0, 2**32), n_prey=st.integers(1, 3), extra=st.integers(0, 5),
        obstacles=st.tuples(st.integers(0, 12), st.integers(0, 6)),
        size=st.floats(15.0, 40.0), radius=st.tuples(st.floats(0.2, 1.0), st.floats(0.0, 0.5)))

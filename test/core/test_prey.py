@@ -16,6 +16,7 @@ from wolfhunt_ros.core.config import (
     scenario_from_dict,
 )
 from wolfhunt_ros.core.engine import Hunt, run
+from wolfhunt_ros.core.schema import params_of
 from wolfhunt_ros.core.world import (
     PREY_MODELS,
     EvasivePrey,
@@ -103,8 +104,7 @@ def fast(scenario, motion, ratio=1.0):
 
 
 def test_every_motion_of_the_config_has_a_model():
-    choices = next(f.metadata["choices"] for f in dataclasses.fields(PreyParams)
-                   if f.name == "motion")
+    choices = next(p.choices for p in params_of(PreyParams) if p.name == "motion")
     assert tuple(PREY_MODELS) == choices
 
 

@@ -33,7 +33,7 @@ from wolfhunt_ros.core.generate import random_scenario
 DEFAULT_DOMAIN_IDS = (100, 199)
 
 #: Where the per-domain lock files live: a domain is in use while its file is locked.
-LOCK_DIR = Path(tempfile.gettempdir()) / 'wolfhunt-ros-domains'
+LOCK_DIR = Path(tempfile.gettempdir()) / "wolfhunt-ros-domains"
 
 #: The longest a single ``spin_once`` blocks inside :func:`spin_until`.
 SPIN_STEP_SEC = 0.05
@@ -41,12 +41,12 @@ SPIN_STEP_SEC = 0.05
 #: Discovery and transport settings of every test graph (read by the RMW at node creation).
 ISOLATION_ENV = {
     # Only participants on this machine are discovered.
-    'ROS_AUTOMATIC_DISCOVERY_RANGE': 'LOCALHOST',
+    "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST",
     # Fast DDS's shared-memory transport can freeze processes at exit; UDP has no such issue.
-    'FASTDDS_BUILTIN_TRANSPORTS': 'UDPv4',
+    "FASTDDS_BUILTIN_TRANSPORTS": "UDPv4",
     # Quicker discovery and acknowledgements, as run_demo.sh has them.
-    'FASTRTPS_DEFAULT_PROFILES_FILE': str(Path(__file__).resolve().parents[2] / 'config'
-                                          / 'fastdds.xml'),
+    "FASTRTPS_DEFAULT_PROFILES_FILE": str(Path(__file__).resolve().parents[2] / "config"
+                                          / "fastdds.xml"),
 }
 
 
@@ -54,21 +54,21 @@ def apply_isolation_env() -> None:
     """Set the process environment every test graph needs, before any context is made."""
     os.environ.update(ISOLATION_ENV)
     # The deprecated switch would conflict with ROS_AUTOMATIC_DISCOVERY_RANGE.
-    os.environ.pop('ROS_LOCALHOST_ONLY', None)
+    os.environ.pop("ROS_LOCALHOST_ONLY", None)
     # Keep ROS log files out of the home directory.
-    if 'ROS_LOG_DIR' not in os.environ:
-        os.environ['ROS_LOG_DIR'] = tempfile.mkdtemp(prefix='wolfhunt-ros-log-')
+    if "ROS_LOG_DIR" not in os.environ:
+        os.environ["ROS_LOG_DIR"] = tempfile.mkdtemp(prefix="wolfhunt-ros-log-")
 
 
 def domain_id_range() -> tuple[int, int]:
     """Return the inclusive range of ROS domain ids the tests may use."""
-    spec = os.environ.get('WOLFHUNT_TEST_DOMAIN_IDS')
+    spec = os.environ.get("WOLFHUNT_TEST_DOMAIN_IDS")
     if not spec:
         return DEFAULT_DOMAIN_IDS
-    first, _, last = spec.partition('-')
+    first, _, last = spec.partition("-")
     low, high = int(first), int(last or first)
     if not 0 <= low <= high <= 232:
-        raise ValueError(f'WOLFHUNT_TEST_DOMAIN_IDS={spec!r} is not a range within 0-232')
+        raise ValueError(f"WOLFHUNT_TEST_DOMAIN_IDS={spec!r} is not a range within 0-232")
     return low, high
 
 
@@ -82,12 +82,12 @@ def reserved_domain_id() -> Iterator[int]:
     """
     low, high = domain_id_range()
     span = high - low + 1
-    worker = os.environ.get('PYTEST_XDIST_WORKER', 'gw0').lstrip('gw')
+    worker = os.environ.get("PYTEST_XDIST_WORKER", "gw0").lstrip("gw")
     start = (os.getpid() * 7 + (int(worker) if worker.isdigit() else 0) * 13) % span
     LOCK_DIR.mkdir(parents=True, exist_ok=True)
     for offset in range(span):
         domain_id = low + (start + offset) % span
-        handle: IO[str] = open(LOCK_DIR / f'{domain_id}.lock', 'a')
+        handle: IO[str] = open(LOCK_DIR / f"{domain_id}.lock", "a")
         try:
             fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except BlockingIOError:
@@ -99,7 +99,7 @@ def reserved_domain_id() -> Iterator[int]:
             fcntl.flock(handle, fcntl.LOCK_UN)
             handle.close()
         return
-    raise RuntimeError(f'all ROS domain ids {low}-{high} are in use by other tests')
+    raise RuntimeError(f"all ROS domain ids {low}-{high} are in use by other tests")
 
 
 @contextmanager
@@ -135,7 +135,7 @@ def spin_until(
     return True
 
 
-def two_prey_config(path: Path, scene: int, strategy: str = 'paper') -> Path:
+def two_prey_config(path: Path, scene: int, strategy: str = "paper") -> Path:
     """Write a small scene of two prey to ``path`` (YAML) and return it.
 
     The random scene ``scene`` of :mod:`wolfhunt_ros.core.generate`: 20 x 20, 6 robots, 6

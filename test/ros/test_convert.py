@@ -136,7 +136,7 @@ def pose_message(pose_type: str, x: float, y: float, step: int, frame: str,
     return stamped
 
 
-@settings(max_examples=200, deadline=None)
+@settings(max_examples=200)
 @given(st.sampled_from(sorted(POSE_TYPES)), FINITE, FINITE,
        st.integers(min_value=0, max_value=10**9), st.text(alphabet="ab_/1", max_size=21),
        st.floats(-math.pi, math.pi))
@@ -168,7 +168,7 @@ def test_the_step_of_a_sim_time_is_the_step_it_was_made_of(rate):
         assert step_of(stamp.sec * 1_000_000_000 + stamp.nanosec, period) == step
 
 
-@settings(max_examples=100, deadline=None)
+@settings(max_examples=100)
 @given(FINITE, FINITE, FINITE, FINITE, st.integers(min_value=0, max_value=10**12),
        st.text(alphabet="ab_/1", max_size=21))
 def test_odometry_packed_as_bytes_is_the_message(x, y, vx, vy, stamp_ns, frame):

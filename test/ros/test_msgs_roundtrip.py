@@ -29,7 +29,7 @@ QOS = QoSProfile(
 )
 
 
-def header(sec: int, frame_id: str = 'map') -> Header:
+def header(sec: int, frame_id: str = "map") -> Header:
     """Return a header with a distinctive stamp."""
     return Header(stamp=Time(sec=sec, nanosec=123_456_789), frame_id=frame_id)
 
@@ -47,7 +47,7 @@ def role_assignment(robot: str, role: int, behaviour: int, fitness: float,
 def make_role_assignment() -> RoleAssignment:
     """Return a RoleAssignment with non-default values."""
     return role_assignment(
-        'robot_3', RoleAssignment.ANTAGONIST, RoleAssignment.BEHAVIOUR_SEARCHING, -7.25,
+        "robot_3", RoleAssignment.ANTAGONIST, RoleAssignment.BEHAVIOUR_SEARCHING, -7.25,
         slot=2**32 - 1)
 
 
@@ -57,15 +57,15 @@ def make_role_array() -> RoleArray:
         header=header(11),
         iteration=42,
         step=2**40 + 3,
-        leader='robot_1',
+        leader="robot_1",
         assignments=[
-            role_assignment('robot_1', RoleAssignment.LEADER,
+            role_assignment("robot_1", RoleAssignment.LEADER,
                             RoleAssignment.BEHAVIOUR_CHASING, -1.5, slot=0),
-            role_assignment('robot_2', RoleAssignment.FOLLOWER,
+            role_assignment("robot_2", RoleAssignment.FOLLOWER,
                             RoleAssignment.BEHAVIOUR_SUMMONING, -3.0, slot=1),
-            role_assignment('robot_3', RoleAssignment.FOLLOWER,
+            role_assignment("robot_3", RoleAssignment.FOLLOWER,
                             RoleAssignment.BEHAVIOUR_PREYING, -4.5, slot=2),
-            role_assignment('robot_4', RoleAssignment.ANTAGONIST,
+            role_assignment("robot_4", RoleAssignment.ANTAGONIST,
                             RoleAssignment.BEHAVIOUR_ENCIRCLING, -9.75, slot=3),
         ],
         prey=2**32 - 2,
@@ -85,7 +85,7 @@ def make_step() -> Step:
         iteration=17,
         decision=True,
         lockstep=True,
-        active=['robot_1', 'robot_3'],
+        active=["robot_1", "robot_3"],
         hunted=[False, True, False],
     )
 
@@ -94,7 +94,7 @@ def make_hunter_decision() -> HunterDecision:
     """Return a HunterDecision with non-default values."""
     return HunterDecision(
         header=header(13),
-        robot='robot_2',
+        robot="robot_2",
         iteration=77,
         role=RoleAssignment.FOLLOWER,
         behaviour=RoleAssignment.BEHAVIOUR_PREYING,
@@ -113,8 +113,8 @@ def make_hunt_status() -> HuntStatus:
         captured=True,
         capture_iteration=119,
         capture_position=Point(x=33.0, y=-44.0, z=0.0),
-        leader='robot_4',
-        encircling=['robot_1', 'robot_4', 'robot_5'],
+        leader="robot_4",
+        encircling=["robot_1", "robot_4", "robot_5"],
         best_cost=0.375,
         prey_capture_iteration=[119, -1, 2**31 - 1, -2**31],
         prey_positions=[Point(x=33.0, y=-44.0, z=0.0), Point(x=1e-300, y=-0.0, z=0.0)],
@@ -122,27 +122,27 @@ def make_hunt_status() -> HuntStatus:
 
 
 MESSAGES: dict[str, Callable[[], Any]] = {
-    'RoleAssignment': make_role_assignment,
-    'RoleArray': make_role_array,
-    'Step': make_step,
-    'HunterDecision': make_hunter_decision,
-    'HuntStatus': make_hunt_status,
+    "RoleAssignment": make_role_assignment,
+    "RoleArray": make_role_array,
+    "Step": make_step,
+    "HunterDecision": make_hunter_decision,
+    "HuntStatus": make_hunt_status,
 }
 
 
 def assert_fields_equal(expected: Any, actual: Any, path: str) -> None:
     """Assert two ROS messages (or field values) are equal, naming the first differing field."""
-    if hasattr(expected, 'get_fields_and_field_types'):
-        assert type(actual) is type(expected), f'{path}: {type(actual)} != {type(expected)}'
+    if hasattr(expected, "get_fields_and_field_types"):
+        assert type(actual) is type(expected), f"{path}: {type(actual)} != {type(expected)}"
         for field in expected.get_fields_and_field_types():
             assert_fields_equal(getattr(expected, field), getattr(actual, field),
-                                f'{path}.{field}')
+                                f"{path}.{field}")
     elif isinstance(expected, list | tuple | array.array | np.ndarray):
-        assert len(actual) == len(expected), f'{path}: length {len(actual)} != {len(expected)}'
+        assert len(actual) == len(expected), f"{path}: length {len(actual)} != {len(expected)}"
         for index, (item_e, item_a) in enumerate(zip(expected, actual, strict=True)):
-            assert_fields_equal(item_e, item_a, f'{path}[{index}]')
+            assert_fields_equal(item_e, item_a, f"{path}[{index}]")
     else:
-        assert actual == expected, f'{path}: {actual!r} != {expected!r}'
+        assert actual == expected, f"{path}: {actual!r} != {expected!r}"
 
 
 def test_constants() -> None:
@@ -161,16 +161,16 @@ def test_constants() -> None:
     ) == (0, 1, 2, 3)
 
 
-@pytest.mark.parametrize('name', sorted(MESSAGES))
+@pytest.mark.parametrize("name", sorted(MESSAGES))
 def test_message_differs_from_default(name: str) -> None:
     """The test messages really are non-default in every top-level field."""
     message = MESSAGES[name]()
     default = type(message)()
     for field in message.get_fields_and_field_types():
-        assert getattr(message, field) != getattr(default, field), f'{name}.{field} is default'
+        assert getattr(message, field) != getattr(default, field), f"{name}.{field} is default"
 
 
-@pytest.mark.parametrize('name', sorted(MESSAGES))
+@pytest.mark.parametrize("name", sorted(MESSAGES))
 def test_serialization_roundtrip(name: str) -> None:
     """serialize_message / deserialize_message give back an equal message."""
     message = MESSAGES[name]()
@@ -179,18 +179,18 @@ def test_serialization_roundtrip(name: str) -> None:
     assert received == message
 
 
-@pytest.mark.parametrize('name', sorted(MESSAGES))
+@pytest.mark.parametrize("name", sorted(MESSAGES))
 def test_pubsub_roundtrip(
     name: str, ros_executor: Executor, ros_node: Callable[..., Node]
 ) -> None:
     """A message published on one node arrives unchanged at a subscriber on another."""
     message = MESSAGES[name]()
     msg_type = type(message)
-    topic = f'roundtrip/{name.lower()}'
+    topic = f"roundtrip/{name.lower()}"
     received: list[Any] = []
 
-    talker = ros_node('roundtrip_talker')
-    listener = ros_node('roundtrip_listener')
+    talker = ros_node("roundtrip_talker")
+    listener = ros_node("roundtrip_listener")
     publisher = talker.create_publisher(msg_type, topic, QOS)
     listener.create_subscription(msg_type, topic, received.append, QOS)
     ros_executor.add_node(talker)
@@ -201,11 +201,11 @@ def test_pubsub_roundtrip(
         lambda: publisher.get_subscription_count() >= 1,
         WAIT_SEC,
     )
-    assert matched, f'publisher on {topic} found no subscriber within {WAIT_SEC} s'
+    assert matched, f"publisher on {topic} found no subscriber within {WAIT_SEC} s"
 
     publisher.publish(message)
     arrived = spin_until(ros_executor, lambda: len(received) >= 1, WAIT_SEC)
-    assert arrived, f'no {name} arrived on {topic} within {WAIT_SEC} s'
-    assert len(received) == 1, f'expected one {name}, got {len(received)}'
+    assert arrived, f"no {name} arrived on {topic} within {WAIT_SEC} s"
+    assert len(received) == 1, f"expected one {name}, got {len(received)}"
     assert_fields_equal(message, received[0], name)
     assert received[0] == message

@@ -3,13 +3,15 @@
 from __future__ import annotations
 
 import pytest
+from rcl_interfaces.msg import ParameterType
 from rclpy.parameter import Parameter
 
 from ros_testing import two_prey_config
+from wolfhunt_ros.core.schema import Bound, Param
 from wolfhunt_ros.nodes.coordinator import CoordinatorNode
 from wolfhunt_ros.nodes.hunter import HunterNode
 from wolfhunt_ros.nodes.world import WorldNode
-from wolfhunt_ros.ros_common import ParameterError
+from wolfhunt_ros.ros_common import ParameterError, descriptor
 
 
 def test_run_time_change_out_of_range_is_refused_and_the_old_value_kept(ros_context):
@@ -80,3 +82,22 @@ def test_a_config_of_several_prey_needs_a_topic_per_prey(ros_context, tmp_path, 
         assert coordinator.count_subscribers("/prey/odom") == 1
     finally:
         coordinator.destroy_node()
+
+
+def test_a_descriptor_carries_the_params_range_and_type():
+    integer = descriptor(Param(500, "trail", bound=Bound(1, 100_000), name="trail_length"))
+    assert integer.type == ParameterType.PARAMETER_INTEGER
+    assert (integer.integer_range[0].from_value, integer.integer_range[0].to_value) == (
+        1, 100_000)
+    real = descriptor(Param(0.5, "period", bound=Bound(0.01, 60.0), name="resend_period",
+                            read_only=False))
+    assert real.type == ParameterType.PARAMETER_DOUBLE and not real.read_only
+    assert (real.floating_point_range[0].from_value,
+            real.floating_point_range[0].to_value) == (0.01, 60.0)
+    choice = descriptor(Param("a", "letter", choices=("a", "b"), name="letter"))
+    assert choice.description == "letter One of: a, b." and choice.read_only
+
+
+def test_a_ros_range_cannot_be_open():
+    with pytest.raises(ValueError, match="a ROS range is closed"):
+        descriptor(Param(0.5, "gain", bound=Bound(0.0, None, low_open=True), name="gain"))

@@ -191,7 +191,8 @@ def open_bag(path: str | Path) -> AnyReader:
 def opened_bag(path: str | Path) -> Iterator[AnyReader]:
     """:func:`open_bag`, closed when the block ends.
 
-    Opening a bag parses its metadata (0.5-1 s): read several things of one bag in one block.
+    Opening a bag parses its metadata, which takes long: read several things of one bag in
+    one block.
     """
     reader = open_bag(path)
     try:

@@ -46,12 +46,16 @@ from .bag import (
     raw_messages,
     summarise_bag,
 )
-from .ros_common import LATCHED_QOS, StopSignal, flush_publishers, message_class
-from .sim_cli import Parser
+from .cli import EXIT_BAD_INPUT, EXIT_INCOMPLETE
+from .ros_common import (
+    LATCHED_QOS,
+    StopSignal,
+    flush_publishers,
+    message_class,
+    spin_while,
+)
 from .topics import RECORDER_READY_TOPIC
 
-EXIT_INCOMPLETE = 1
-EXIT_BAD_INPUT = 2
 #: Queue depth of a played topic whose recorded offer does not say (publishers' depths are
 #: not seen across the graph); a latched topic keeps its newest message only.
 PLAY_DEPTH = 100
@@ -164,8 +168,9 @@ class PlayerNode(Node):
 
 
 def _parser() -> argparse.ArgumentParser:
-    parser = Parser(prog="wolfhunt-bag", description="Tell what a rosbag2 bag holds, or play "
-                    "it back onto its topics.")
+    parser = argparse.ArgumentParser(
+        prog="wolfhunt-bag",
+        description="Tell what a rosbag2 bag holds, or play it back onto its topics.")
     commands = parser.add_subparsers(dest="command", required=True, metavar="{info,play}")
     info = commands.add_parser("info", help="what a bag holds, and whether it is complete")
     info.add_argument("bag", metavar="BAG", help="a bag folder")
@@ -235,8 +240,7 @@ def _play(args: argparse.Namespace, summary: BagSummary, all_args: list[str]) ->
     try:
         executor = SingleThreadedExecutor()
         executor.add_node(node)
-        while not stop.requested and not node.ready:
-            executor.spin_once(timeout_sec=SLEEP_STEP_SEC)
+        spin_while(executor, lambda: not stop.requested and not node.ready, SLEEP_STEP_SEC)
         started = time.monotonic()
         while not stop.requested:
             published += node.play(raw_messages(summary.path, topics), args.rate, stop)

@@ -123,8 +123,8 @@ def pose_from_cdr(data: bytes, pose_type: str
     """What :func:`pose_of` reads, from a serialised pose without building the message.
 
     ``data`` is a message of ``POSE_TYPES[pose_type]`` as DDS delivers it (the raw bytes
-    of a ``raw=True`` subscription). Building the message in Python costs about 80 µs for
-    an ``Odometry`` and this about 2 µs: a lockstep hunter reads every robot's pose at
+    of a ``raw=True`` subscription). Building the message in Python costs far more than
+    reading the few numbers wanted here, and a lockstep hunter reads every robot's pose at
     every step. Returns ``None`` for an encoding other than plain CDR (then deserialise
     the message).
     """
@@ -160,9 +160,9 @@ def odometry_cdr(point: Sequence[float], twist: Sequence[float], stamp_ns: int,
                  child_frame: str, orientation: Sequence[float] = IDENTITY) -> bytes:
     """:func:`odometry_msg` already serialised (plain CDR, little endian), for ``publish``.
 
-    Building an ``Odometry`` in Python and serialising it costs about 70 µs; packing its
-    bytes, a few: the world publishes every robot's at every step. The bytes deserialise
-    to the same message (tested); the padding bytes are zero.
+    Building an ``Odometry`` in Python and serialising it costs far more than packing its
+    bytes, and the world publishes every robot's at every step. The bytes deserialise to
+    the same message (tested); the padding bytes are zero.
     """
     sec, nanosec = divmod(stamp_ns, 1_000_000_000)
     head = struct.pack("<iI", sec, nanosec)

@@ -6,18 +6,11 @@ them as printed, so the documentation cannot drift from the code.
 
 from __future__ import annotations
 
-import dataclasses
-
-from .core.config import PARAM_SECTIONS, Bound
+from .core.config import PARAM_SECTIONS
+from .core.schema import Param, params_of
 from .nodes.hunter import HUNTER_PARAMS
 from .nodes.world import WORLD_PARAMS
-from .ros_common import BRAIN_PARAMS, COMMON_PARAMS, ParamDef
-
-
-def _range(bound: Bound | None, choices: tuple[str, ...] | None) -> str:
-    if choices:
-        return ", ".join(choices)
-    return bound.describe() if bound is not None else "any"
+from .ros_common import BRAIN_PARAMS, COMMON_PARAMS
 
 
 def scenario_table() -> str:
@@ -25,29 +18,19 @@ def scenario_table() -> str:
     rows = ["| key | paper symbol | unit | range | default | meaning | why this default |",
             "| --- | --- | --- | --- | --- | --- | --- |"]
     for section, cls in PARAM_SECTIONS.items():
-        for spec in dataclasses.fields(cls):
-            meta = spec.metadata
+        for p in params_of(cls):
             rows.append(
-                f"| `{section}.{spec.name}` | {meta['symbol'] or '-'} | {meta['unit'] or '-'} "
-                f"| {_range(meta['bound'], meta['choices'])} | {spec.default} "
-                f"| {meta['description']} | {meta['why'] or '-'} |")
+                f"| `{section}.{p.name}` | {p.symbol or '-'} | {p.unit or '-'} "
+                f"| {p.allowed()} | {p.default} | {p.description} | {p.why or '-'} |")
     return "\n".join(rows)
 
 
-def _node_rows(node: str, defs: tuple[ParamDef, ...]) -> list[str]:
+def _node_rows(node: str, params: tuple[Param, ...]) -> list[str]:
     rows = []
-    for d in defs:
-        if d.choices:
-            allowed = ", ".join(d.choices)
-        elif isinstance(d.default, int) and d.low is not None and d.high is not None:
-            allowed = f"[{int(d.low)}, {int(d.high)}]"
-        elif d.low is not None:
-            allowed = f"[{d.low:g}, {d.high:g}]"
-        else:
-            allowed = "any"
-        default = f'"{d.default}"' if isinstance(d.default, str) else f"{d.default}"
-        rows.append(f"| {node} | `{d.name}` | {default} | {allowed} "
-                    f"| {'no' if d.read_only else 'yes'} | {d.description} |")
+    for p in params:
+        default = f'"{p.default}"' if isinstance(p.default, str) else f"{p.default}"
+        rows.append(f"| {node} | `{p.name}` | {default} | {p.allowed()} "
+                    f"| {'no' if p.read_only else 'yes'} | {p.description} |")
     return rows
 
 

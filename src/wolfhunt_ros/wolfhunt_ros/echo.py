@@ -24,7 +24,7 @@ from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.utilities import remove_ros_args
 
-from .ros_common import adapted_qos, message_class, topic_name_problem
+from .ros_common import adapted_qos, message_class, spin_while, topic_name_problem
 
 ECHO_DEPTH = 10
 
@@ -118,23 +118,29 @@ def main(argv: Sequence[str] | None = None) -> int:
     node: EchoNode | None = None
     code = 0
     try:
-        node = EchoNode(args.topic, args.type, count)
+        node = listener = EchoNode(args.topic, args.type, count)
         executor = SingleThreadedExecutor()
         executor.add_node(node)
         deadline = None if args.timeout is None else time.monotonic() + args.timeout
         warned = False
-        while rclpy.ok() and not node.done:
+
+        def listening() -> bool:
+            nonlocal code, warned
+            if listener.done:
+                return False
             if deadline is not None and time.monotonic() > deadline:
-                if node.received == 0 or count is not None:
-                    print(f"wolfhunt-echo: {node.received} of {count or 'any'} messages on "
-                          f"{node.topic} within {args.timeout:g} s", file=sys.stderr)
+                if listener.received == 0 or count is not None:
+                    print(f"wolfhunt-echo: {listener.received} of {count or 'any'} messages "
+                          f"on {listener.topic} within {args.timeout:g} s", file=sys.stderr)
                     code = 1
-                break
-            if not node.try_subscribe() and not warned:
-                print(f"wolfhunt-echo: waiting for {node.topic} to be published",
+                return False
+            if not listener.try_subscribe() and not warned:
+                print(f"wolfhunt-echo: waiting for {listener.topic} to be published",
                       file=sys.stderr)
                 warned = True
-            executor.spin_once(timeout_sec=0.05)
+            return True
+
+        spin_while(executor, listening, 0.05)
     except ImportError as exc:  # the publishers' type is not installed here
         print(f"wolfhunt-echo: error: {node.topic if node else args.topic}: {exc}",
               file=sys.stderr)

@@ -45,6 +45,7 @@ import numpy as np
 from tqdm import tqdm
 
 from . import sensitivity
+from .cli import EXIT_BAD_INPUT, PREY_MOTIONS
 from .cluster import CHUNK, ClusterBackend, WorkerCodeMismatch
 from .core.config import (
     DIFF_DRIVE,
@@ -52,10 +53,7 @@ from .core.config import (
     Scenario,
     default_scenario_path,
     field_value,
-    load_scenario,
-    with_drive,
-    with_hunt_overrides,
-    with_overrides,
+    load_with_overrides,
 )
 from .core.engine import TraceLine, run
 from .core.generate import random_scenario
@@ -63,7 +61,6 @@ from .core.io import write_csv, write_json
 from .core.strategy import STRATEGIES
 from .core.world import check_wall_capture, in_obstacle
 from .report import Page, write_doc, write_figures
-from .sim_cli import EXIT_BAD_INPUT, PREY_MOTIONS, Parser
 from .sweep import Axis, Point, apply_point, grid, parse_sweep, scalar
 
 EXIT_STOPPED = 1
@@ -115,11 +112,9 @@ class SetSpec:
 
     def base(self) -> Scenario:
         """The set's scenario before a scene is drawn or a grid point applied."""
-        base = with_hunt_overrides(
-            with_overrides(load_scenario(self.config or default_scenario_path()), None,
-                           self.max_iterations),
-            None, self.prey, self.speed_ratio)
-        return base if self.drive is None else with_drive(base, self.drive)
+        return load_with_overrides(self.config, max_iterations=self.max_iterations,
+                                   motion=self.prey, speed_ratio=self.speed_ratio,
+                                   drive=self.drive)
 
     def runs(self) -> list[tuple[str, Scenario, int, Point]]:
         """Every run of the set: ``(scenario label, scenario, seed, grid point)``.
@@ -515,9 +510,9 @@ def summarize_experiment(specs: Sequence[SetSpec], strategies: Sequence[str],
 
 
 def _parser() -> argparse.ArgumentParser:
-    parser = Parser(prog="wolfhunt-experiments", description="Run many headless hunts "
-                     "with several strategies side by side; write runs.csv, summary.json "
-                     "and figures.")
+    parser = argparse.ArgumentParser(
+        prog="wolfhunt-experiments", description="Run many headless hunts with several "
+        "strategies side by side; write runs.csv, summary.json and figures.")
     parser.add_argument("--out", required=True, help="output folder (new or empty)")
     parser.add_argument("--preset", choices=sorted(PRESETS), help="a predefined set of "
                         "experiments (results: the measurement of docs/results.md; "

@@ -34,7 +34,7 @@ import textwrap
 import time
 from collections import Counter
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from datetime import UTC, datetime
 from pathlib import Path
 from types import FrameType
@@ -43,30 +43,27 @@ from typing import Any
 import yaml
 
 from .bag import BagError, bag_counts, trace_from_bag
+from .cli import (
+    EXIT_BAD_INPUT,
+    EXIT_INCOMPLETE,
+    HELP_WIDTH,
+    PREY_MOTIONS,
+    add_hunt_options,
+    result_line,
+    strategies_help,
+)
 from .core.config import (
     ConfigError,
     Scenario,
     config_file,
     default_scenario_path,
-    load_scenario,
+    load_with_overrides,
     scenario_to_dict,
-    with_hunt_overrides,
-    with_overrides,
 )
 from .core.io import read_jsonl, write_json
-from .sim_cli import (
-    HELP_WIDTH,
-    PREY_MOTIONS,
-    Parser,
-    add_hunt_options,
-    result_line,
-    strategies_help,
-)
 from .topics import TARGET_CMD_TOPIC, brain_params, graph_topics, hunter_remaps
 from .view import SERVING
 
-EXIT_INCOMPLETE = 1
-EXIT_BAD_INPUT = 2
 GRACE_SEC = 5.0
 RECORDER = "recorder"
 VIEW = "view"
@@ -100,7 +97,7 @@ class ViewFailed(Exception):
 
 
 def _parser() -> argparse.ArgumentParser:
-    parser = Parser(
+    parser = argparse.ArgumentParser(
         prog="run_demo.sh", description=textwrap.fill(
             "Run a hunt as a ROS 2 node graph of separate processes (world, coordinator, "
             "one hunter per robot).", HELP_WIDTH),
@@ -277,37 +274,21 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"run_demo: error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
     write_scenario(out / "scenario.yaml", scenario)
-    logs = out / "logs"
-    env = {**DEFAULT_ENV, **os.environ, "ROS_LOG_DIR": str(logs / "ros")}
-    supervisor = Supervisor(logs, env)
-    domain = env.get("ROS_DOMAIN_ID", "0")
-    if args.no_world:
-        print(f"run_demo: the brains of {len(scenario.robots)} robots, seed {scenario.seed}, "
-              f"strategy {scenario.strategy}, realtime, against another world, "
-              f"ROS_DOMAIN_ID={domain}, run folder {out}", flush=True)
-    else:
-        prey = TELEOP if args.prey == TELEOP else scenario.prey.motion
-        if prey == "evasive":
-            prey += f" at {scenario.prey.speed_ratio:g} x v_max"
-        count = len(scenario.target.starts)
-        print(f"run_demo: {len(scenario.robots)} robots, "
-              + (f"{count} prey, " if count > 1 else "") + f"seed {scenario.seed}, strategy "
-              f"{scenario.strategy}, prey {prey}, "
-              f"{'realtime' if args.realtime else 'lockstep'}, ROS_DOMAIN_ID={domain}, "
-              f"run folder {out}", flush=True)
-    started, started_epoch = time.monotonic(), time.time()
+    env = {**DEFAULT_ENV, **os.environ, "ROS_LOG_DIR": str(out / "logs" / "ros")}
+    supervisor = Supervisor(out / "logs", env)
+    print(_banner(args, scenario, out, env.get("ROS_DOMAIN_ID", "0")), flush=True)
+    clock = RunTimes()
     policy = ExitPolicy(args.on_node_exit)
-    trace_path = out / "trace.jsonl"
-    picture = Picture(trace_path, scenario, out / "hunt.png")
+    picture = Picture(out / "trace.jsonl", scenario, out / "hunt.png")
     # The picture is drawn while the other processes stop and the bag is checked.
     draw = picture.start if not (args.no_plot or args.no_world) else (lambda: None)
     outcome, killed = _supervise(supervisor, args, scenario, out, policy, draw)
-    stopped = time.monotonic()
+    clock.stopped = time.monotonic()
     if killed:
         print(f"run_demo: {', '.join(killed)} did not stop and were killed", file=sys.stderr)
     if outcome == EXIT_BAD_INPUT:
         return outcome
-    elapsed = time.monotonic() - started
+    elapsed = clock.stopped - clock.started
     usage = resource.getrusage(resource.RUSAGE_CHILDREN)
     cpu = usage.ru_utime + usage.ru_stime
     print(f"run_demo: {len(supervisor.procs)} processes, {elapsed:.1f} s wall, {cpu:.1f} s CPU "
@@ -316,8 +297,44 @@ def main(argv: Sequence[str] | None = None) -> int:
         _report_outages({}, policy)
         if not args.no_record and not _report_bag(out / "bag", None):
             outcome = EXIT_INCOMPLETE
-        print(f"run_demo: results in {out}")
-        return outcome
+    else:
+        outcome = _report_hunt(args, out, policy, picture, clock, outcome)
+    print(f"run_demo: results in {out}")
+    return outcome
+
+
+def _banner(args: argparse.Namespace, scenario: Scenario, out: Path, domain: str) -> str:
+    """The first line of a run: what runs, on which domain, into which folder."""
+    if args.no_world:
+        return (f"run_demo: the brains of {len(scenario.robots)} robots, seed {scenario.seed}, "
+                f"strategy {scenario.strategy}, realtime, against another world, "
+                f"ROS_DOMAIN_ID={domain}, run folder {out}")
+    prey = TELEOP if args.prey == TELEOP else scenario.prey.motion
+    if prey == "evasive":
+        prey += f" at {scenario.prey.speed_ratio:g} x v_max"
+    count = len(scenario.target.starts)
+    return (f"run_demo: {len(scenario.robots)} robots, "
+            + (f"{count} prey, " if count > 1 else "") + f"seed {scenario.seed}, strategy "
+            f"{scenario.strategy}, prey {prey}, {'realtime' if args.realtime else 'lockstep'}, "
+            f"ROS_DOMAIN_ID={domain}, run folder {out}")
+
+
+@dataclass
+class RunTimes:
+    """When a run started (monotonic and epoch seconds) and when its processes stopped."""
+
+    started: float = field(default_factory=time.monotonic)
+    epoch: float = field(default_factory=time.time)
+    stopped: float = 0.0
+
+
+def _report_hunt(args: argparse.Namespace, out: Path, policy: ExitPolicy, picture: Picture,
+                 clock: RunTimes, outcome: int) -> int:
+    """Report a hunt of our world: its result, outages, bag, picture and timing.
+
+    Return the outcome, made :data:`EXIT_INCOMPLETE` when the summary is missing or
+    incomplete or the bag does not hold the run.
+    """
     summary_path = out / "summary.json"
     if summary_path.is_file():
         summary = json.loads(summary_path.read_text(encoding="utf-8"))
@@ -328,7 +345,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         _report_outages(summary, policy)
     else:
         outcome = EXIT_INCOMPLETE
-        print(f"run_demo: no summary was written; see {logs}", file=sys.stderr)
+        print(f"run_demo: no summary was written; see {out / 'logs'}", file=sys.stderr)
+    trace_path = out / "trace.jsonl"
     # A completed lockstep run's bag must rebuild its trace: else messages were lost.
     whole = trace_path if outcome == 0 and not args.realtime else None
     if not args.no_record and not _report_bag(out / "bag", whole):
@@ -337,12 +355,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     if not args.no_plot and trace_path.is_file():
         picture.finish()
     done = time.monotonic()
-    hunt = _hunt_times(logs / "world.log", started_epoch)
+    hunt = _hunt_times(out / "logs" / "world.log", clock.epoch)
     if hunt is not None:
+        stop = clock.stopped - clock.started - hunt[1]
         print(f"run_demo: timing: start {hunt[0]:.2f} s, hunt {hunt[1] - hunt[0]:.2f} s, "
-              f"stop {stopped - started - hunt[1]:.2f} s, bag check {checked - stopped:.2f} s, "
-              f"picture {done - checked:.2f} s; total {done - started:.2f} s")
-    print(f"run_demo: results in {out}")
+              f"stop {stop:.2f} s, bag check {checked - clock.stopped:.2f} s, "
+              f"picture {done - checked:.2f} s; total {done - clock.started:.2f} s")
     return outcome
 
 
@@ -361,9 +379,9 @@ def _settings(args: argparse.Namespace) -> tuple[Scenario, Path]:
                 flag = "--" + option.replace("_", "-")
                 raise ConfigError(flag, "with --no-world the prey is the other world's",
                                   f"--no-world without {flag}")
-    scenario = with_hunt_overrides(
-        with_overrides(load_scenario(config), args.seed, args.max_iterations),
-        args.strategy, None if args.prey == TELEOP else args.prey, args.prey_speed_ratio)
+    scenario = load_with_overrides(
+        config, seed=args.seed, max_iterations=args.max_iterations, strategy=args.strategy,
+        motion=None if args.prey == TELEOP else args.prey, speed_ratio=args.prey_speed_ratio)
     if args.prey == TELEOP and len(scenario.target.starts) > 1:
         raise ConfigError("--prey", f"{TELEOP} drives one prey, and the config has "
                           f"{len(scenario.target.starts)}", ", ".join(PREY_MOTIONS))
@@ -403,8 +421,7 @@ def _supervise(supervisor: Supervisor, args: argparse.Namespace, scenario: Scena
     previous = {s: signal.signal(s, on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
     outcome = EXIT_INCOMPLETE
     started = time.monotonic()
-    handled: set[int] = set()  # pids whose end was dealt with
-    respawns: list[NodeExit] = []
+    exits = Exits(supervisor, policy)
     try:
         if args.view:
             url = _start_view(supervisor, args.view_port, started + args.timeout)
@@ -421,29 +438,9 @@ def _supervise(supervisor: Supervisor, args: argparse.Namespace, scenario: Scena
                 else:
                     print(f"run_demo: timeout after {args.timeout:g} s", file=sys.stderr)
                 break
-            # Nodes end by themselves (code 0) once they hear the hunt is over; any other
-            # end, or a recorder gone before the world, goes to the policy.
-            ended = [(label, supervisor.procs[label]) for label in supervisor.ended()
-                     if label != "world" and supervisor.procs[label].pid not in handled]
-            stop = False
-            for label, proc in ended:
-                handled.add(proc.pid)
-                if proc.returncode == 0 and label != RECORDER:
-                    continue
-                event = policy.on_exit(label, proc.returncode, now)
-                print(f"run_demo: {_exit_line(event, policy, supervisor)}", file=sys.stderr)
-                stop = stop or event.action == "stop"
-                if event.action == "respawn":
-                    respawns.append(event)
-            if stop:
+            if exits.handle(now):
                 break
-            for event in [e for e in respawns if e.respawn_at is not None
-                          and now >= e.respawn_at]:
-                respawns.remove(event)
-                pid = supervisor.restart(event.label)
-                event.respawned_after_sec = now
-                print(f"run_demo: {event.label} respawned (pid {pid}, restart "
-                      f"{policy.restarts(event.label)} of {RESPAWN_LIMIT})", file=sys.stderr)
+            exits.respawn_due(now)
             if args.no_world and all(supervisor.procs[label].poll() == 0
                                      for label in supervisor.procs if label != RECORDER):
                 print("run_demo: every node ended its run: the hunt is over")
@@ -469,6 +466,50 @@ def _supervise(supervisor: Supervisor, args: argparse.Namespace, scenario: Scena
         for s, handler in previous.items():
             signal.signal(s, handler)
     return outcome, killed
+
+
+class Exits:
+    """The nodes' ends during a run, handled as the ``--on-node-exit`` policy says."""
+
+    def __init__(self, supervisor: Supervisor, policy: ExitPolicy) -> None:
+        self.supervisor = supervisor
+        self.policy = policy
+        self.handled: set[int] = set()  # pids whose end was dealt with
+        self.respawns: list[NodeExit] = []
+
+    def handle(self, now: float) -> bool:
+        """Deal with the nodes that ended since the last call; tell whether to stop.
+
+        Nodes end by themselves (code 0) once they hear the hunt is over; any other end,
+        or a recorder gone before the world, goes to the policy. ``now``: seconds into
+        the run.
+        """
+        procs = self.supervisor.procs
+        stop = False
+        for label in self.supervisor.ended():
+            proc = procs[label]
+            if label == "world" or proc.pid in self.handled:
+                continue
+            self.handled.add(proc.pid)
+            if proc.returncode == 0 and label != RECORDER:
+                continue
+            event = self.policy.on_exit(label, proc.returncode, now)
+            print(f"run_demo: {_exit_line(event, self.policy, self.supervisor)}",
+                  file=sys.stderr)
+            stop = stop or event.action == "stop"
+            if event.action == "respawn":
+                self.respawns.append(event)
+        return stop
+
+    def respawn_due(self, now: float) -> None:
+        """Restart the nodes whose respawn delay is over at ``now``."""
+        for event in [e for e in self.respawns if e.respawn_at is not None
+                      and now >= e.respawn_at]:
+            self.respawns.remove(event)
+            pid = self.supervisor.restart(event.label)
+            event.respawned_after_sec = now
+            print(f"run_demo: {event.label} respawned (pid {pid}, restart "
+                  f"{self.policy.restarts(event.label)} of {RESPAWN_LIMIT})", file=sys.stderr)
 
 
 def _exit_line(event: NodeExit, policy: ExitPolicy, supervisor: Supervisor) -> str:

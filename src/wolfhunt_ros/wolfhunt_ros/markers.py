@@ -16,10 +16,10 @@ from collections.abc import Mapping, Sequence
 
 import numpy as np
 from builtin_interfaces.msg import Time
-from geometry_msgs.msg import Point as PointMsg
 from std_msgs.msg import ColorRGBA, Header
 from visualization_msgs.msg import Marker, MarkerArray
 
+from .convert import point_msg
 from .core.config import Scenario
 from .core.drive import yaw_quaternions
 from .core.encircle import Ring
@@ -61,16 +61,12 @@ def _marker(stamp: Time, ns: str, marker_id: int, kind: int, at: Point, scale: t
     return marker
 
 
-def _xy(point: Point) -> PointMsg:
-    return PointMsg(x=float(point[0]), y=float(point[1]), z=0.0)
-
-
 def _lines(stamp: Time, ns: str, marker_id: int, kind: int, points: Sequence[Point],
            width: float, rgb: tuple[float, float, float], alpha: float = 1.0) -> Marker:
     """A marker drawn through ``points`` (map coordinates), e.g. a line strip or an arrow."""
     marker = _marker(stamp, ns, marker_id, kind, (0.0, 0.0), (width, 0.0, 0.0), rgb, alpha)
     marker.pose.position.z = 0.0
-    marker.points = [_xy(p) for p in points]
+    marker.points = [point_msg(p) for p in points]
     return marker
 
 

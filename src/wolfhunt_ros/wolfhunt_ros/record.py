@@ -45,7 +45,7 @@ from std_msgs.msg import String
 
 from .bag import BagError, BagWriter
 from .raw_topics import RawTopicsNode
-from .ros_common import LATCHED_QOS, StopSignal, topic_name_problem
+from .ros_common import LATCHED_QOS, StopSignal, spin_while, topic_name_problem
 from .topics import RECORDER_READY_TOPIC
 
 #: Queue depth of every recording subscription: far more than a burst of one step.
@@ -179,18 +179,19 @@ def _record(node: RecorderNode, stop: StopSignal) -> None:
     """Spin until a stop signal, then take what is still queued (up to DRAIN_SEC)."""
     executor = SingleThreadedExecutor(context=node.context)
     executor.add_node(node)
-    while not stop.requested and rclpy.ok(context=node.context):
-        executor.spin_once(timeout_sec=0.1)
+    spin_while(executor, lambda: not stop.requested, context=node.context)
     # Only the subscriptions may run now: until none has brought a message for a while.
     node.discovery.cancel()
-    now = time.monotonic()
-    deadline, heard = now + DRAIN_SEC, now
-    while now < deadline and now - heard < DRAIN_QUIET_SEC:
-        before = sum(node.bag.counts.values())
-        executor.spin_once(timeout_sec=0.05)
-        now = time.monotonic()
-        if sum(node.bag.counts.values()) != before:
-            heard = now
+    deadline = time.monotonic() + DRAIN_SEC
+    heard = [sum(node.bag.counts.values()), time.monotonic()]  # messages, when they changed
+
+    def draining() -> bool:
+        now, count = time.monotonic(), sum(node.bag.counts.values())
+        if count != heard[0]:
+            heard[:] = [count, now]
+        return now < deadline and now - heard[1] < DRAIN_QUIET_SEC
+
+    spin_while(executor, draining, 0.05, node.context)
 
 if __name__ == "__main__":
     sys.exit(main())

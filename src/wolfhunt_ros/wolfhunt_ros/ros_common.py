@@ -8,7 +8,6 @@ import sys
 import time
 from collections import Counter
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
 from types import FrameType
 from typing import Any
 
@@ -20,13 +19,14 @@ from rcl_interfaces.msg import (
     ParameterType,
     SetParametersResult,
 )
+from rclpy.context import Context
 from rclpy.duration import Duration
 from rclpy.exceptions import (
     InvalidParameterTypeException,
     InvalidParameterValueException,
     InvalidTopicNameException,
 )
-from rclpy.executors import ExternalShutdownException
+from rclpy.executors import Executor, ExternalShutdownException
 from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -37,12 +37,13 @@ from rclpy.validate_topic_name import validate_topic_name
 
 from .convert import POSE_TYPES, pose_from_cdr, pose_of, pose_problem, step_of
 from .core.config import (
+    MAX_ITERATIONS_BOUND,
+    SEED_BOUND,
     ConfigError,
     Scenario,
-    default_scenario_path,
-    load_scenario,
-    with_overrides,
+    load_with_overrides,
 )
+from .core.schema import Bound, Param
 from .core.types import Point
 from .core.world import prey_name
 from .topics import POSE, PREY_POSE_PATTERN, ROBOT_POSE_PATTERN
@@ -51,10 +52,8 @@ from .topics import POSE, PREY_POSE_PATTERN, ROBOT_POSE_PATTERN
 FLUSH_SEC = 2.0
 
 #: The executor a node process spins (:func:`run_node`). rclpy's EventsExecutor dispatches
-#: from C++ instead of rebuilding a wait set in Python at every ``spin_once``: against the
-#: SingleThreadedExecutor, a lockstep step takes 28% (4 robots) to 49% (16) less time and a
-#: round trip 39% less CPU (``scripts/bench_graph.py``, README "Measured"). Its ``spin()``
-#: does not return on SIGTERM with these wheels; a ``spin_once`` loop does.
+#: from C++ instead of rebuilding a wait set in Python at every ``spin_once``, so a
+#: lockstep step takes less time and CPU than with the SingleThreadedExecutor.
 NodeExecutor = EventsExecutor
 
 # Every message of a lockstep run matters (the bag must hold them all): reliable, with a
@@ -157,82 +156,65 @@ class InputGuard:
         return False
 
 
-@dataclass(frozen=True)
-class ParamDef:
-    """A ROS parameter: default, description, range, and whether it may change at run time.
+def descriptor(spec: Param) -> ParameterDescriptor:
+    """The ROS descriptor of a node's parameter ``spec``, announced to ROS tools.
 
-    ``low``/``high`` bound numbers (inclusive); ``choices`` bounds strings.
+    A number's range becomes the descriptor's (ROS ranges are closed: an open end is not
+    allowed here), so that rclpy itself refuses a wrong type, NaN, infinity or a value out
+    of range; :meth:`Param.problem` checks a string's choices.
     """
-
-    name: str
-    default: Any
-    description: str
-    low: float | None = None
-    high: float | None = None
-    choices: tuple[str, ...] = ()
-    read_only: bool = True
-
-    def descriptor(self) -> ParameterDescriptor:
-        """The descriptor announced to ROS tools."""
-        allowed = f" One of: {', '.join(self.choices)}." if self.choices else ""
-        descriptor = ParameterDescriptor(name=self.name, description=self.description + allowed,
-                                         read_only=self.read_only)
-        if isinstance(self.default, bool) or self.low is None:
-            return descriptor
-        if isinstance(self.default, int):
-            descriptor.type = ParameterType.PARAMETER_INTEGER
-            descriptor.integer_range = [IntegerRange(
-                from_value=int(self.low), to_value=int(self.high if self.high is not None
-                                                        else 2**62), step=0)]
-        else:
-            descriptor.type = ParameterType.PARAMETER_DOUBLE
-            descriptor.floating_point_range = [FloatingPointRange(
-                from_value=float(self.low),
-                to_value=float(self.high if self.high is not None else sys.float_info.max),
-                step=0.0)]
-        return descriptor
-
-    def problem(self, value: Any) -> str | None:
-        """Why ``value`` is refused, or ``None`` when it is allowed.
-
-        rclpy itself refuses a wrong type and (through the descriptor's range) a number
-        out of range, NaN or infinity; what is left to check here is a string's choices.
-        """
-        if self.choices and value not in self.choices:
-            return f"{self.name} must be one of {', '.join(self.choices)}, got {value!r}"
-        return None
+    allowed = f" One of: {', '.join(spec.choices)}." if spec.choices else ""
+    result = ParameterDescriptor(name=spec.name, description=spec.description + allowed,
+                                 read_only=spec.read_only)
+    bound = spec.bound
+    if bound is None or isinstance(spec.default, bool):
+        return result
+    if bound.low is None or bound.low_open or bound.high_open:
+        raise ValueError(f"parameter {spec.name}: a ROS range is closed, with a low end; "
+                         f"got {bound.describe()}")
+    if spec.integer:
+        result.type = ParameterType.PARAMETER_INTEGER
+        result.integer_range = [IntegerRange(
+            from_value=int(bound.low),
+            to_value=int(bound.high if bound.high is not None else 2**62), step=0)]
+    else:
+        result.type = ParameterType.PARAMETER_DOUBLE
+        result.floating_point_range = [FloatingPointRange(
+            from_value=float(bound.low),
+            to_value=float(bound.high if bound.high is not None else sys.float_info.max),
+            step=0.0)]
+    return result
 
 
 COMMON_PARAMS = (
-    ParamDef("config", "", "Scenario YAML (empty: the paper's scenario, config/paper.yaml). "
-             "Every process of a graph must use the same file."),
-    ParamDef("seed", -1, "Random seed; -1 takes the seed of the config file.", low=-1,
-             high=2**62),
-    ParamDef("max_iterations", 0, "Iteration limit (and max_iteration of eq. 7); 0 takes the "
-             "config file's.", low=0, high=1_000_000),
+    Param("", "Scenario YAML (empty: the paper's scenario, config/paper.yaml). Every "
+          "process of a graph must use the same file.", name="config"),
+    Param(-1, "Random seed; -1 takes the seed of the config file.",
+          bound=Bound(-1, SEED_BOUND.high), name="seed"),
+    Param(0, "Iteration limit (and max_iteration of eq. 7); 0 takes the config file's.",
+          bound=Bound(0, MAX_ITERATIONS_BOUND.high), name="max_iterations"),
 )
 
 
 #: The parameters of the hunters and the coordinator: how they pace, where the poses are.
 BRAIN_PARAMS = (
-    ParamDef("mode", "realtime", "Timing: realtime (decide on its own clock from the newest "
-             "poses; any world that publishes the poses and obeys cmd_vel) or lockstep (answer "
-             "each step of the world's /wolfhunt/step barrier; needs stamped poses). Every "
-             "node of a graph must use the same mode.", choices=("realtime", "lockstep")),
-    ParamDef("pose_type", "pose", "Message type of the pose topics: pose "
-             "(geometry_msgs/Pose), pose_stamped (geometry_msgs/PoseStamped) or odometry "
-             "(nav_msgs/Odometry); lockstep needs a stamped one.",
-             choices=tuple(POSE_TYPES)),
-    ParamDef("robot_pose_topic", ROBOT_POSE_PATTERN, "Pose topic of every robot of the "
-             "config, {robot} standing for its name (a hunter reads its own robot's on its "
-             "relative topic pose instead)."),
-    ParamDef("target_pose_topic", PREY_POSE_PATTERN, "Pose topic of every prey, {prey} "
-             "standing for its name (target, target_2, ... in the order of the config's "
-             "target.start); a topic without {prey} serves a config of one prey only."),
-    ParamDef("pose_timeout", 1.0, "Realtime: seconds without a pose after which it is stale: "
-             "a hunter commands a stop (a zero Twist on cmd_vel) when its own is; the "
-             "coordinator leaves a robot whose pose is stale out of the roles.", low=0.01,
-             high=3600.0, read_only=False),
+    Param("realtime", "Timing: realtime (decide on its own clock from the newest poses; any "
+          "world that publishes the poses and obeys cmd_vel) or lockstep (answer each step "
+          "of the world's /wolfhunt/step barrier; needs stamped poses). Every node of a "
+          "graph must use the same mode.", choices=("realtime", "lockstep"), name="mode"),
+    Param("pose", "Message type of the pose topics: pose (geometry_msgs/Pose), "
+          "pose_stamped (geometry_msgs/PoseStamped) or odometry (nav_msgs/Odometry); "
+          "lockstep needs a stamped one.", choices=tuple(POSE_TYPES), name="pose_type"),
+    Param(ROBOT_POSE_PATTERN, "Pose topic of every robot of the config, {robot} standing "
+          "for its name (a hunter reads its own robot's on its relative topic pose "
+          "instead).", name="robot_pose_topic"),
+    Param(PREY_POSE_PATTERN, "Pose topic of every prey, {prey} standing for its name "
+          "(target, target_2, ... in the order of the config's target.start); a topic "
+          "without {prey} serves a config of one prey only.", name="target_pose_topic"),
+    Param(1.0, "Realtime: seconds without a pose after which it is stale: a hunter "
+          "commands a stop (a zero Twist on cmd_vel) when its own is; the coordinator "
+          "leaves a robot whose pose is stale out of the roles.",
+          bound=Bound(0.01, 3600.0), name="pose_timeout", read_only=False),
 )
 
 
@@ -240,7 +222,7 @@ class ParameterError(ValueError):
     """A node was started with a parameter value it refuses."""
 
 
-def declare_parameters(node: Node, defs: Sequence[ParamDef]) -> dict[str, Any]:
+def declare_parameters(node: Node, defs: Sequence[Param]) -> dict[str, Any]:
     """Declare ``defs`` with descriptors, check their start-up values, and guard changes.
 
     Start-up values out of range raise :class:`ParameterError`; a later ``set_parameters``
@@ -250,7 +232,7 @@ def declare_parameters(node: Node, defs: Sequence[ParamDef]) -> dict[str, Any]:
     values: dict[str, Any] = {}
     for d in defs:
         try:
-            value = node.declare_parameter(d.name, d.default, d.descriptor()).value
+            value = node.declare_parameter(d.name, d.default, descriptor(d)).value
         except (InvalidParameterTypeException, InvalidParameterValueException) as exc:
             # rclpy's own check of the descriptor's type and range
             raise ParameterError(f"{d.name}: {exc}") from None
@@ -275,9 +257,10 @@ def declare_parameters(node: Node, defs: Sequence[ParamDef]) -> dict[str, Any]:
 
 def scenario_from_params(values: dict[str, Any]) -> Scenario:
     """The scenario the ``config``, ``seed`` and ``max_iterations`` parameters name."""
-    return with_overrides(load_scenario(values["config"] or default_scenario_path()),
-                          values["seed"] if values["seed"] >= 0 else None,
-                          values["max_iterations"] or None, ("seed", "max_iterations"))
+    return load_with_overrides(values["config"],
+                               seed=values["seed"] if values["seed"] >= 0 else None,
+                               max_iterations=values["max_iterations"] or None,
+                               name_of=str)
 
 
 class StopSignal:
@@ -378,6 +361,18 @@ def flush_publishers(node: Node, timeout_sec: float = FLUSH_SEC) -> bool:
     return acked
 
 
+def spin_while(executor: Executor, keep_going: Callable[[], bool], period: float = 0.1,
+               context: Context | None = None) -> None:
+    """Spin ``executor`` while ``keep_going()`` says so and ROS is up (``context``'s).
+
+    The one spin loop of the nodes and the tools: ``keep_going`` is asked before each
+    ``spin_once`` of at most ``period`` seconds. (The EventsExecutor's ``spin()`` does not
+    return on SIGTERM with these wheels; a ``spin_once`` loop does.)
+    """
+    while rclpy.ok(context=context) and keep_going():
+        executor.spin_once(timeout_sec=period)
+
+
 def run_node(factory: Callable[[], Node], args: Sequence[str] | None = None) -> int:
     """The Jazzy ``main()``: init, spin until the node is done, shutdown or Ctrl-C.
 
@@ -393,8 +388,7 @@ def run_node(factory: Callable[[], Node], args: Sequence[str] | None = None) -> 
         node = factory()
         executor = NodeExecutor()
         executor.add_node(node)
-        while rclpy.ok() and not getattr(node, "finished", False):
-            executor.spin_once(timeout_sec=0.1)
+        spin_while(executor, lambda: not getattr(node, "finished", False))
         if rclpy.ok():
             flush_publishers(node)
         code = getattr(node, "exit_code", 0)

@@ -23,7 +23,6 @@ antagonist. :func:`write_page` writes the page, every statement computed from th
 
 from __future__ import annotations
 
-import dataclasses
 import shutil
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -32,6 +31,7 @@ from typing import Any
 
 from .core.config import PARAM_SECTIONS
 from .core.io import write_text
+from .core.schema import params_of
 from .report import Figures, Rows, group_table, iterations_by_run, paired, sweep_figure_stem
 from .report import where as where_run
 from .sweep import Axis, scalar
@@ -105,9 +105,9 @@ def set_name(scene: str, study: str) -> str:
 def symbol(field: str) -> str:
     """The paper's symbol of a field (its own name if it has none)."""
     section, _, key = field.rpartition(".")
-    for spec in dataclasses.fields(PARAM_SECTIONS[section]):
-        if spec.name == key and spec.metadata.get("symbol"):
-            return str(spec.metadata["symbol"])
+    for spec in params_of(PARAM_SECTIONS[section]):
+        if spec.name == key and spec.symbol:
+            return spec.symbol
     return key
 
 

@@ -5,9 +5,11 @@ A scenario file is YAML. Five keys are fixed so that scenario files written else
 live in the sections ``wsa``, ``apf``, ``robot``, ``timing``, ``capture`` and ``prey``, plus
 the top-level ``max_iterations`` and ``strategy`` (a name of
 :data:`~wolfhunt_ros.core.strategy.STRATEGIES`). ``target.start`` is one point, or a list
-of points for several prey. Every parameter is described once, in the ``metadata`` of its
-dataclass field (paper symbol, unit, range, meaning, why the default): the validator, the
-README's parameter table and the ROS parameter descriptors are all derived from it.
+of points for several prey. Every parameter is described once, as a
+:class:`~wolfhunt_ros.core.schema.Param` in the metadata of its dataclass field (paper
+symbol, unit, range, meaning, why the default): the validator and the parameter table of
+the docs are derived from it, as the nodes' ROS parameter descriptors are from the nodes'
+own :class:`~wolfhunt_ros.core.schema.Param` values.
 
 Every bad value raises :class:`ConfigError`, which names the field, what was wrong and what
 is allowed.
@@ -17,77 +19,15 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import yaml
 
+from .schema import Bound, ConfigError, param, params_of
 from .strategy import DEFAULT_STRATEGY, STRATEGIES
-
-
-class ConfigError(ValueError):
-    """A configuration value is missing, malformed or out of range."""
-
-    def __init__(self, field_path: str, problem: str, allowed: str) -> None:
-        self.field_path = field_path
-        self.problem = problem
-        self.allowed = allowed
-        super().__init__(f"{field_path}: {problem}; allowed: {allowed}")
-
-
-@dataclass(frozen=True)
-class Bound:
-    """A numeric range; ``None`` on a side means unbounded."""
-
-    low: float | None = None
-    high: float | None = None
-    low_open: bool = False
-    high_open: bool = False
-
-    def contains(self, value: float) -> bool:
-        """Tell whether ``value`` lies in the range."""
-        if self.low is not None and (value <= self.low if self.low_open else value < self.low):
-            return False
-        if self.high is not None and (
-            value >= self.high if self.high_open else value > self.high
-        ):
-            return False
-        return True
-
-    def describe(self) -> str:
-        """Write the range in interval notation, e.g. ``(0, 1]``."""
-        low = "-inf" if self.low is None else f"{self.low:g}"
-        high = "inf" if self.high is None else f"{self.high:g}"
-        left = "(" if self.low_open or self.low is None else "["
-        right = ")" if self.high_open or self.high is None else "]"
-        return f"{left}{low}, {high}{right}"
-
-
-def param(
-    default: Any,
-    *,
-    description: str,
-    bound: Bound | None = None,
-    choices: tuple[str, ...] | None = None,
-    symbol: str = "",
-    unit: str = "",
-    why: str = "",
-) -> Any:
-    """Declare a parameter field with its documentation and validation."""
-    return field(
-        default=default,
-        metadata={
-            "description": description,
-            "bound": bound,
-            "choices": choices,
-            "symbol": symbol,
-            "unit": unit,
-            "why": why,
-        },
-    )
-
 
 POSITIVE = Bound(0.0, None, low_open=True)
 HOLONOMIC = "holonomic"
@@ -483,22 +423,20 @@ def _point(value: Any, path: str) -> tuple[float, float]:
 
 
 def _section(cls: type, value: Any, path: str) -> Any:
-    fields = dataclasses.fields(cls)
-    data = _mapping(value, path, [f.name for f in fields])
+    params = params_of(cls)
+    data = _mapping(value, path, [p.name for p in params])
     kwargs: dict[str, Any] = {}
-    for spec in fields:
+    for spec in params:
         if spec.name not in data:
             continue
         where = f"{path}.{spec.name}"
         raw = data[spec.name]
-        choices = spec.metadata.get("choices")
-        if choices is not None:
-            if raw not in choices:
-                raise ConfigError(where, f"{raw!r} is not a known choice", ", ".join(choices))
+        if spec.choices is not None:
+            if raw not in spec.choices:
+                raise ConfigError(where, f"{raw!r} is not a known choice", spec.allowed())
             kwargs[spec.name] = raw
         else:
-            kwargs[spec.name] = _number(raw, where, spec.metadata.get("bound"),
-                                        integer=spec.type in ("int", int))
+            kwargs[spec.name] = _number(raw, where, spec.bound, integer=spec.integer)
     return cls(**kwargs)
 
 
@@ -652,16 +590,33 @@ def _check_cross_fields(scenario: Scenario) -> None:
                           "values whose product is a positive integer")
 
 
-def with_overrides(scenario: Scenario, seed: int | None, max_iterations: int | None,
-                   names: tuple[str, str] = ("--seed", "--max-iterations")) -> Scenario:
-    """The scenario with a command line's seed and iteration limit (``None``: keep)."""
+def option_name(field_name: str) -> str:
+    """The option that overrides a field: ``max_iterations`` → ``--max-iterations``."""
+    return "--" + field_name.replace("_", "-")
+
+
+def load_with_overrides(config: str | Path | None, *, seed: int | None = None,
+                        max_iterations: int | None = None, strategy: str | None = None,
+                        motion: str | None = None, speed_ratio: float | None = None,
+                        drive: str | None = None,
+                        name_of: Callable[[str], str] = option_name) -> Scenario:
+    """The scenario file ``config`` (``None`` or empty: the paper's) with overrides applied.
+
+    The one way every tool and node reads its scenario. An override left ``None`` keeps
+    the file's value; the others are validated as the file's would be, and an error names
+    the override as ``name_of(field)`` says (a tool's option, a node's parameter).
+
+    :raises ConfigError: the file or an override is bad.
+    """
+    scenario = load_scenario(config or default_scenario_path())
     if seed is not None:
-        scenario = dataclasses.replace(scenario, seed=_number(seed, names[0], SEED_BOUND,
-                                                              integer=True))
+        scenario = dataclasses.replace(scenario, seed=_number(
+            seed, name_of("seed"), SEED_BOUND, integer=True))
     if max_iterations is not None:
         scenario = dataclasses.replace(scenario, max_iterations=_number(
-            max_iterations, names[1], MAX_ITERATIONS_BOUND, integer=True))
-    return scenario
+            max_iterations, name_of("max_iterations"), MAX_ITERATIONS_BOUND, integer=True))
+    scenario = with_hunt_overrides(scenario, strategy, motion, speed_ratio, name_of)
+    return scenario if drive is None else with_drive(scenario, drive, name_of("drive"))
 
 
 def with_drive(scenario: Scenario, drive: str, name: str = "drive") -> Scenario:
@@ -676,11 +631,15 @@ def with_drive(scenario: Scenario, drive: str, name: str = "drive") -> Scenario:
 
 def with_hunt_overrides(scenario: Scenario, strategy: str | None, motion: str | None,
                         speed_ratio: float | None,
-                        names: tuple[str, str, str] = ("--strategy", "--prey",
-                                                       "--prey-speed-ratio")) -> Scenario:
-    """The scenario with a command line's strategy and prey model (``None``: keep)."""
+                        name_of: Callable[[str], str] = option_name) -> Scenario:
+    """The scenario with another strategy and prey model (``None``: keep).
+
+    An error names the override as ``name_of`` says: ``--strategy``, ``--prey`` (the
+    motion) and ``--prey-speed-ratio`` by default.
+    """
     if strategy is not None:
-        scenario = dataclasses.replace(scenario, strategy=_strategy(strategy, names[0]))
+        scenario = dataclasses.replace(scenario, strategy=_strategy(strategy,
+                                                                    name_of("strategy")))
     prey: dict[str, Any] = {}
     if motion is not None:
         prey["motion"] = motion
@@ -691,7 +650,7 @@ def with_hunt_overrides(scenario: Scenario, strategy: str | None, motion: str | 
         try:
             params = _section(PreyParams, {**current, **prey}, "prey")
         except ConfigError as exc:
-            option = names[1] if exc.field_path == "prey.motion" else names[2]
+            option = name_of("prey" if exc.field_path == "prey.motion" else "prey_speed_ratio")
             raise ConfigError(option, exc.problem, exc.allowed) from None
         scenario = dataclasses.replace(scenario, prey=params)
     return scenario

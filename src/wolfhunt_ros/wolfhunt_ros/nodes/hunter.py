@@ -54,6 +54,7 @@ from ..core.drive import twist_fields
 from ..core.hunter import HunterBrain
 from ..core.pacing import DecisionClock, LockstepRoles, OwnRoles, StepInbox, StepInput
 from ..core.packs import PackRoles
+from ..core.schema import Bound, Param
 from ..core.types import Point
 from ..core.world import prey_name
 from ..core.wsa import Decision
@@ -65,7 +66,6 @@ from ..ros_common import (
     LATCHED_QOS,
     STREAM_QOS,
     InputGuard,
-    ParamDef,
     ParameterError,
     declare_parameters,
     roles_qos,
@@ -78,11 +78,11 @@ from ..topics import CMD_VEL, DECISION, ROLES_TOPIC, STATUS_TOPIC, STEP_TOPIC
 HUNTER_PARAMS = (
     *COMMON_PARAMS,
     *BRAIN_PARAMS,
-    ParamDef("robot", "", "This robot's name in the config; empty: the node's namespace."),
-    ParamDef("roles_timeout", 2.0, "Lockstep: seconds a decision waits for the "
-             "coordinator's roles of the iteration before it goes on with the last roles it "
-             "has (or holds its position if it never had any).", low=0.0, high=3600.0,
-             read_only=False),
+    Param("", "This robot's name in the config; empty: the node's namespace.", name="robot"),
+    Param(2.0, "Lockstep: seconds a decision waits for the coordinator's roles of the "
+          "iteration before it goes on with the last roles it has (or holds its position "
+          "if it never had any).", bound=Bound(0.0, 3600.0), name="roles_timeout",
+          read_only=False),
 )
 
 

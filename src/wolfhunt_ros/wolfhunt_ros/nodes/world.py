@@ -79,6 +79,7 @@ from ..core.engine import Hunt, TraceLine, reported_packs
 from ..core.io import JsonlStream, write_json
 from ..core.pacing import LockstepPacer, Outages, TickSchedule
 from ..core.packs import Reported
+from ..core.schema import Bound, Param
 from ..core.types import Point
 from ..core.world import prey_name
 from ..core.wsa import Role
@@ -91,7 +92,6 @@ from ..ros_common import (
     LATCHED_QOS,
     STREAM_QOS,
     InputGuard,
-    ParamDef,
     ParameterError,
     declare_parameters,
     roles_qos,
@@ -117,33 +117,34 @@ from ..topics import (
 
 WORLD_PARAMS = (
     *COMMON_PARAMS,
-    ParamDef("mode", "lockstep", "Timing: lockstep (wait for every hunter each step) or "
-             "realtime (fixed control rate).", choices=("lockstep", "realtime")),
-    ParamDef("prey", "scenario", "The prey's motion: the scenario's prey.motion (the paper's "
-             "random walk, evasive, or maxmin or voronoi at the control rate), or teleop (it "
-             "obeys a Twist on /target/cmd_vel; a config of one prey only).",
-             choices=("scenario", "teleop")),
-    ParamDef("summary_path", "", "Where to write the run's summary (JSON); empty: nowhere."),
-    ParamDef("trace_path", "", "Where to write the run's trace (JSON Lines, a line per "
-             "iteration as it happens, in <path>.partial until the run ends); empty: "
-             "nowhere."),
-    ParamDef("start_timeout", 30.0, "Seconds to wait for every hunter and the coordinator "
-             "to appear before the first step; then the hunt starts with those present.",
-             low=0.0, high=3600.0),
-    ParamDef("hunter_timeout", 5.0, "Lockstep: seconds without an answer to a step after "
-             "which a hunter is marked inactive and its robot stops.", low=0.01, high=3600.0,
-             read_only=False),
-    ParamDef("resend_period", 0.5, "Lockstep: seconds between re-sends of a step that is "
-             "still missing answers.", low=0.01, high=60.0, read_only=False),
-    ParamDef("command_timeout", 0.25, "Realtime: age in seconds after which a cmd_vel is "
-             "stale and the robot (or a teleoperated prey) stops.", low=0.001, high=60.0,
-             read_only=False),
-    ParamDef("trail_length", 500, "Positions kept in each marker trail.", low=1,
-             high=100_000),
-    ParamDef("wait_for_recorder", "", "Bag folder of a recorder to wait for before the first "
-             "step: the hunt starts once a recorder announces this folder on "
-             "/wolfhunt/recorder/ready, i.e. that it hears every topic (empty: no wait; the "
-             "start_timeout still applies).")
+    Param("lockstep", "Timing: lockstep (wait for every hunter each step) or realtime "
+          "(fixed control rate).", choices=("lockstep", "realtime"), name="mode"),
+    Param("scenario", "The prey's motion: the scenario's prey.motion (the paper's random "
+          "walk, evasive, or maxmin or voronoi at the control rate), or teleop (it obeys a "
+          "Twist on /target/cmd_vel; a config of one prey only).",
+          choices=("scenario", "teleop"), name="prey"),
+    Param("", "Where to write the run's summary (JSON); empty: nowhere.",
+          name="summary_path"),
+    Param("", "Where to write the run's trace (JSON Lines, a line per iteration as it "
+          "happens, in <path>.partial until the run ends); empty: nowhere.",
+          name="trace_path"),
+    Param(30.0, "Seconds to wait for every hunter and the coordinator to appear before the "
+          "first step; then the hunt starts with those present.",
+          bound=Bound(0.0, 3600.0), name="start_timeout"),
+    Param(5.0, "Lockstep: seconds without an answer to a step after which a hunter is "
+          "marked inactive and its robot stops.",
+          bound=Bound(0.01, 3600.0), name="hunter_timeout", read_only=False),
+    Param(0.5, "Lockstep: seconds between re-sends of a step that is still missing "
+          "answers.", bound=Bound(0.01, 60.0), name="resend_period", read_only=False),
+    Param(0.25, "Realtime: age in seconds after which a cmd_vel is stale and the robot (or "
+          "a teleoperated prey) stops.",
+          bound=Bound(0.001, 60.0), name="command_timeout", read_only=False),
+    Param(500, "Positions kept in each marker trail.", bound=Bound(1, 100_000),
+          name="trail_length"),
+    Param("", "Bag folder of a recorder to wait for before the first step: the hunt starts "
+          "once a recorder announces this folder on /wolfhunt/recorder/ready, i.e. that it "
+          "hears every topic (empty: no wait; the start_timeout still applies).",
+          name="wait_for_recorder"),
 )
 
 

@@ -1,0 +1,71 @@
+"""What the command-line tools share: exit codes, help texts, the hunt options, results.
+
+``wolfhunt-sim``, ``wolfhunt-demo`` (the launcher), ``wolfhunt-experiments`` and
+``wolfhunt-bag`` use it; argparse's own ``error()`` already exits with
+:data:`EXIT_BAD_INPUT` and a one-line message after the usage.
+"""
+
+from __future__ import annotations
+
+import argparse
+import textwrap
+
+from .core.config import PreyParams
+from .core.schema import params_of
+from .core.strategy import DEFAULT_STRATEGY, STRATEGIES
+
+#: A run that did not complete: a bag or results found incomplete.
+EXIT_INCOMPLETE = 1
+#: Bad input: an option, a configuration, a file that cannot be read or written.
+EXIT_BAD_INPUT = 2
+#: Width of the help texts that are wrapped here rather than by argparse.
+HELP_WIDTH = 79
+#: The prey motions of a scenario (``prey.motion``).
+PREY_MOTIONS: tuple[str, ...] = next(
+    p.choices or () for p in params_of(PreyParams) if p.name == "motion")
+
+
+def strategies_help() -> str:
+    """The strategies with their one-line descriptions, for a parser's ``--help`` epilog.
+
+    The parser needs ``formatter_class=argparse.RawDescriptionHelpFormatter`` (and its
+    description wrapped at :data:`HELP_WIDTH`).
+    """
+    column = max(len(name) for name in STRATEGIES) + 2
+    lines = [f"strategies (--strategy; default {DEFAULT_STRATEGY}):"]
+    for name, strategy in STRATEGIES.items():
+        lines.append(textwrap.fill(strategy.description, HELP_WIDTH,
+                                   initial_indent=f"  {name:<{column}}",
+                                   subsequent_indent=" " * (column + 2)))
+    return "\n".join(lines)
+
+
+def add_hunt_options(parser: argparse.ArgumentParser, extra_prey: str = "") -> None:
+    """``--strategy``, ``--prey`` and ``--prey-speed-ratio``: overrides of the config's.
+
+    ``extra_prey`` ends the help of ``--prey``: choices the caller adds and handles itself.
+    """
+    parser.add_argument("--strategy", metavar="NAME", help="hunting strategy (overrides "
+                        f"the file's strategy): {', '.join(STRATEGIES)}; see below")
+    parser.add_argument("--prey", metavar="MOTION", help="the prey's motion (overrides the "
+                        f"file's prey.motion): {', '.join(PREY_MOTIONS)}{extra_prey}")
+    parser.add_argument("--prey-speed-ratio", type=float, metavar="R", help="evasive prey's "
+                        "speed as a fraction of robot.max_speed (overrides the file's "
+                        "prey.speed_ratio)")
+
+
+def _number(value: object) -> str:
+    return f"{value:.3f}" if isinstance(value, float) else "n/a"
+
+
+def result_line(summary: dict[str, object]) -> str:
+    """The one-line result printed at the end of a run."""
+    if summary["captured"]:
+        pos = summary["capture_position"]
+        assert isinstance(pos, list)
+        outcome = (f"captured at iteration {summary['capture_iteration']} at "
+                   f"({pos[0]:.4f}, {pos[1]:.4f})")
+    else:
+        outcome = f"not captured after {summary['iterations']} iterations"
+    return (f"seed {summary['seed']}: {outcome}; collisions {summary['collisions']}, "
+            f"min obstacle clearance {_number(summary['min_obstacle_clearance'])}")
