@@ -21,7 +21,8 @@ import numpy as np
 
 from wolfhunt_ros.core.apf import apf_velocity
 from wolfhunt_ros.core.config import default_scenario_path, load_scenario
-from wolfhunt_ros.core.engine import Coordinator, run
+from wolfhunt_ros.core.coordinator import Coordinator
+from wolfhunt_ros.core.engine import run
 from wolfhunt_ros.core.generate import crowd_scene
 from wolfhunt_ros.core.hunter import HunterBrain
 from wolfhunt_ros.core.world import World

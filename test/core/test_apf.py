@@ -18,7 +18,8 @@ from wolfhunt_ros.core.apf import (
     speed_limit,
 )
 from wolfhunt_ros.core.config import ApfParams, load_scenario
-from wolfhunt_ros.core.world import integrate, obstacle_array
+from wolfhunt_ros.core.geometry import obstacle_array
+from wolfhunt_ros.core.world import integrate
 
 NO_ROBOTS = np.zeros((0, 2))
 

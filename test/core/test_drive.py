@@ -17,6 +17,7 @@ from wolfhunt_ros.core.config import (
     with_drive,
     with_hunt_overrides,
 )
+from wolfhunt_ros.core.coordinator import Coordinator
 from wolfhunt_ros.core.drive import (
     command_from_twist,
     heading_vectors,
@@ -27,9 +28,9 @@ from wolfhunt_ros.core.drive import (
     yaw,
     yaw_quaternions,
 )
-from wolfhunt_ros.core.engine import Coordinator, Hunt, run
+from wolfhunt_ros.core.engine import Hunt, run
+from wolfhunt_ros.core.geometry import obstacle_array
 from wolfhunt_ros.core.hunter import HunterBrain, command_velocity
-from wolfhunt_ros.core.world import obstacle_array
 
 PAPER = load_scenario(default_scenario_path())
 DIFF = with_drive(PAPER, "diff_drive")

@@ -31,8 +31,9 @@ from wolfhunt_ros.core.encircle import (
 )
 from wolfhunt_ros.core.engine import run
 from wolfhunt_ros.core.generate import random_scenario
+from wolfhunt_ros.core.geometry import widest_gap
 from wolfhunt_ros.core.hunter import HunterBrain, follow
-from wolfhunt_ros.core.world import PREY_MODELS, widest_gap
+from wolfhunt_ros.core.world import PREY_MODELS
 from wolfhunt_ros.core.wsa import Role, RoleState
 
 

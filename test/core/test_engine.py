@@ -18,8 +18,9 @@ from wolfhunt_ros.core.config import (
     with_drive,
     with_hunt_overrides,
 )
+from wolfhunt_ros.core.coordinator import reported_packs
 from wolfhunt_ros.core.drive import start_headings
-from wolfhunt_ros.core.engine import reported_packs, run
+from wolfhunt_ros.core.engine import run
 from wolfhunt_ros.core.hunter import HunterBrain
 from wolfhunt_ros.core.io import read_jsonl
 from wolfhunt_ros.core.packs import Packs

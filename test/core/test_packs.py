@@ -15,7 +15,8 @@ from wolfhunt_ros.core.config import (
     scenario_from_dict,
     scenario_to_dict,
 )
-from wolfhunt_ros.core.engine import Coordinator, run
+from wolfhunt_ros.core.coordinator import Coordinator
+from wolfhunt_ros.core.engine import run
 from wolfhunt_ros.core.packs import allocate
 from wolfhunt_ros.core.world import World
 

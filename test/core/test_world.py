@@ -10,14 +10,13 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from wolfhunt_ros.core.config import Workspace, default_scenario_path, load_scenario
+from wolfhunt_ros.core.geometry import in_obstacle, obstacle_array
 from wolfhunt_ros.core.world import (
     Metrics,
     RandomWalkPrey,
     check_capture,
     check_wall_capture,
-    in_obstacle,
     integrate,
-    obstacle_array,
 )
 
 NAMES = ["a", "b", "c", "d"]

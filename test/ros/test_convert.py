@@ -38,10 +38,10 @@ from wolfhunt_ros.convert import (
     step_of,
 )
 from wolfhunt_ros.core.config import default_scenario_path, load_scenario, with_hunt_overrides
-from wolfhunt_ros.core.encircle import Ring, Slot
-from wolfhunt_ros.core.engine import Coordinator
+from wolfhunt_ros.core.coordinator import Coordinator
 from wolfhunt_ros.core.generate import random_scenario
 from wolfhunt_ros.core.packs import PackRoles
+from wolfhunt_ros.core.types import Ring, Slot
 from wolfhunt_ros.core.wsa import Behaviour, Decision, Role, RoleState, convergence_distance
 
 PAPER = load_scenario(default_scenario_path())

@@ -24,7 +24,7 @@ from wolfhunt_ros.convert import (
     twist_problem,
 )
 from wolfhunt_ros.core.config import default_scenario_path, load_scenario, with_hunt_overrides
-from wolfhunt_ros.core.engine import Coordinator
+from wolfhunt_ros.core.coordinator import Coordinator
 from wolfhunt_ros.graph import build_graph
 from wolfhunt_ros.nodes.hunter import HunterNode
 from wolfhunt_ros.ros_common import COMMAND_QOS, STREAM_QOS

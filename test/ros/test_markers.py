@@ -19,7 +19,7 @@ from wolfhunt_ros.core.config import (
     scenario_to_dict,
     with_hunt_overrides,
 )
-from wolfhunt_ros.core.engine import Coordinator
+from wolfhunt_ros.core.coordinator import Coordinator
 from wolfhunt_ros.graph import build_graph
 from wolfhunt_ros.markers import ESCAPE_COLOUR, scene_markers
 

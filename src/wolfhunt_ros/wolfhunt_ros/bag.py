@@ -36,9 +36,10 @@ from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 from rosbags.typesys.store import Typestore
 
 from .core.config import ConfigError, scenario_from_text
+from .core.coordinator import reported_packs
 from .core.drive import DIFF_DRIVE, yaw
-from .core.engine import TraceLine, reported_packs, trace_line
 from .core.packs import Packs, Reported
+from .core.trace import TraceLine, trace_line
 from .core.world import prey_name
 from .core.wsa import Behaviour, Decision, Role
 from .topics import (

@@ -12,8 +12,8 @@ The ``*_problem`` functions check a received message before a node acts on it: e
 returns why the message must be rejected, or ``None``.
 
 Under the ``encircle`` strategy a ``RoleArray`` also carries the ring of
-:class:`~wolfhunt_ros.core.encircle.Ring` and each ``RoleAssignment`` its robot's
-:class:`~wolfhunt_ros.core.encircle.Slot`; :data:`RING_FIELDS` and :data:`SLOT_FIELDS` say
+:class:`~wolfhunt_ros.core.types.Ring` and each ``RoleAssignment`` its robot's
+:class:`~wolfhunt_ros.core.types.Slot`; :data:`RING_FIELDS` and :data:`SLOT_FIELDS` say
 which message field holds which attribute, so that a new attribute is one more line there
 (and one more field in the ``.msg`` file).
 """
@@ -36,10 +36,9 @@ from std_msgs.msg import Header
 from wolfhunt_msgs.msg import HunterDecision, HuntStatus, RoleArray, RoleAssignment, Step
 
 from .core.config import Scenario
-from .core.encircle import Ring, Slot
 from .core.packs import PackRoles, Reported
 from .core.strategy import STRATEGIES
-from .core.types import Array, Point
+from .core.types import Array, Point, Ring, Slot
 from .core.wsa import Behaviour, Decision, Role, RoleState, behaviour_of, fitness
 
 FRAME = "map"
@@ -250,14 +249,14 @@ class MsgField:
     kind: FieldKind
 
 
-#: The :class:`~wolfhunt_ros.core.encircle.Ring` in a ``RoleArray`` (its ``slots`` travel in
+#: The :class:`~wolfhunt_ros.core.types.Ring` in a ``RoleArray`` (its ``slots`` travel in
 #: the assignments).
 RING_FIELDS = (
     MsgField("centre", "ring_centre", "point"),
     MsgField("radius", "ring_radius", "length"),
     MsgField("escape", "escape_bearing", "angle"),
 )
-#: A robot's :class:`~wolfhunt_ros.core.encircle.Slot` in its ``RoleAssignment``.
+#: A robot's :class:`~wolfhunt_ros.core.types.Slot` in its ``RoleAssignment``.
 SLOT_FIELDS = (
     MsgField("index", "slot", "index"),
     MsgField("angle", "slot_angle", "angle"),

@@ -55,11 +55,13 @@ from .core.config import (
     field_value,
     load_with_overrides,
 )
-from .core.engine import TraceLine, run
+from .core.engine import run
 from .core.generate import random_scenario
+from .core.geometry import in_obstacle
 from .core.io import write_csv, write_json
 from .core.strategy import STRATEGIES
-from .core.world import check_wall_capture, in_obstacle
+from .core.trace import TraceLine
+from .core.world import check_wall_capture
 from .report import Page, write_doc, write_figures
 from .sweep import Axis, Point, apply_point, grid, parse_sweep, scalar
 

@@ -22,8 +22,7 @@ from visualization_msgs.msg import Marker, MarkerArray
 from .convert import point_msg
 from .core.config import Scenario
 from .core.drive import yaw_quaternions
-from .core.encircle import Ring
-from .core.types import Point
+from .core.types import Point, Ring
 from .core.world import prey_name
 from .core.wsa import Role
 

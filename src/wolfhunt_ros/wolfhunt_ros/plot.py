@@ -46,8 +46,8 @@ from matplotlib.quiver import Quiver  # noqa: E402
 
 from .bag import BagError, read_bag, trace_from_bag  # noqa: E402
 from .core.config import ConfigError, Scenario, load_scenario, scenario_from_text  # noqa: E402
-from .core.engine import TraceLine  # noqa: E402
 from .core.io import read_jsonl  # noqa: E402
+from .core.trace import TraceLine  # noqa: E402
 from .core.world import check_capture, prey_name  # noqa: E402
 from .topics import SCENARIO_TOPIC  # noqa: E402
 

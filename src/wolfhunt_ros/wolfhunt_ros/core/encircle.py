@@ -10,8 +10,9 @@ robot to its slot and keeps it clear of obstacles and of the other robots.
 sight (it never reads the scenario's ``prey`` section). It uses what it observes at each
 decision, the prey's positions (the last three) and the hunters'.
 
-Each iteration the coordinator's :class:`RingPlanner` makes a :class:`Ring`: a centre, a
-radius, an *escape bearing* and one :class:`Slot` per hunter.
+Each iteration the coordinator's :class:`RingPlanner` makes a ring
+(:class:`~wolfhunt_ros.core.types.Ring`): a centre, a radius, an *escape bearing* and one
+slot (:class:`~wolfhunt_ros.core.types.Slot`) per hunter.
 
 * **Slots.** ``n`` slots, slot 0 on the escape bearing, the others evenly spaced after it.
   A slot a robot cannot stand on (a wall, an obstacle) is moved (:meth:`RingPlanner.spread`,
@@ -57,16 +58,15 @@ from __future__ import annotations
 
 import itertools
 import math
-from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from collections.abc import Sequence
 from functools import lru_cache
 
 import numpy as np
 from numpy.typing import NDArray
 
 from .config import Scenario
-from .types import Array, Point
-from .world import widest_gap, wrap
+from .geometry import widest_gap, wrap
+from .types import Array, Point, Ring, Slot
 
 CLOSE_FRACTION = 0.6
 """The closing radius as a fraction of ``capture.radius``."""
@@ -104,30 +104,6 @@ FULL_ASSIGNMENT_MAX = 7
 """Packs up to this size try every assignment; larger ones keep the hunters' cyclic order."""
 SPREAD_SAMPLES = 96
 """Points per ring at which :meth:`RingPlanner.spread` looks for the free arc."""
-
-
-@dataclass(frozen=True)
-class Slot:
-    """A hunter's slot: its index (0 covers the escape bearing), angle and point.
-
-    ``angle`` is the slot's bearing from the ring's centre (rad, map frame); ``point`` is
-    where the hunter is sent this iteration: the slot, or on the way to it (around the
-    ring, around an obstacle).
-    """
-
-    index: int
-    angle: float
-    point: Point
-
-
-@dataclass(frozen=True)
-class Ring:
-    """One iteration's ring: centre, radius, escape bearing (rad) and each hunter's slot."""
-
-    centre: Point
-    radius: float
-    escape: float
-    slots: Mapping[str, Slot]
 
 
 def polar(centre: Point, radius: float, angle: float) -> Point:

@@ -19,209 +19,28 @@ One iteration (one decision period) runs, in this order:
 The node graph runs the same steps in separate processes and reproduces this loop's trace
 exactly.
 
-With several prey, each trace line also has ``targets`` (every prey's position),
-``caught`` (per prey, the iteration it was caught at, or ``null``), ``leaders`` (per prey,
-its pack's leader, ``null`` once caught) and, per robot, ``prey`` (the index of its prey);
-``target`` and ``leader`` are those of the first pack. The summary also has ``prey``, one
-``{captured, capture_iteration, capture_position, encircling}`` per prey; its top-level
-``captured`` means every prey was caught, and ``capture_iteration``, ``capture_position``
-and ``encircling`` describe the last capture. With one prey both are as they always were.
+The roles come from the :class:`~wolfhunt_ros.core.coordinator.Coordinator`, the decisions
+and commands from each robot's :class:`~wolfhunt_ros.core.hunter.HunterBrain`; the trace
+lines are :mod:`~wolfhunt_ros.core.trace`'s, the summary :mod:`~wolfhunt_ros.core.summary`'s.
 """
 
 from __future__ import annotations
 
-import dataclasses
-import math
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
 from .config import Scenario
-from .encircle import RingPlanner
+from .coordinator import Coordinator
 from .hunter import HunterBrain, command_velocity
-from .packs import Packs, Reported, allocate
+from .packs import Packs
 from .strategy import STRATEGIES
-from .types import Array, Point
+from .summary import RunResult, summarize
+from .trace import TraceLine, trace_line
+from .types import Array
 from .world import CaptureResult, World
-from .wsa import Decision, Role, RoleState, assign_roles
-
-TraceLine = dict[str, Any]
-
-
-def _xy(point: Sequence[float]) -> list[float]:
-    return [float(point[0]), float(point[1])]
-
-
-def trace_line(iteration: int, targets: Sequence[Point], caught: Sequence[int | None],
-               names: Sequence[str], positions: Array, packs: Packs,
-               decisions: Mapping[str, Decision],
-               headings: Sequence[float] | None = None) -> TraceLine:
-    """One trace record: the state at the start of ``iteration`` and its decisions.
-
-    With several prey it also holds the fields of the module's documentation: every prey's
-    position (``targets``), the iteration each was ``caught`` at (``None`` while hunted),
-    each pack's leader and each robot's prey. ``headings`` (diff_drive: each robot's, as
-    its pose gives it back, :attr:`World.pose_headings`) adds a ``heading`` to every robot.
-    """
-    robots: dict[str, dict[str, Any]] = {}
-    for i, name in enumerate(names):
-        decision = decisions[name]
-        robots[name] = {
-            "position": _xy(positions[i]),
-            "role": decision.role.label,
-            "behaviour": decision.behaviour.name.lower(),
-            "virtual_target": _xy(decision.virtual_target),
-        }
-        if headings is not None:
-            robots[name]["heading"] = float(headings[i])
-    line: TraceLine = {"iteration": iteration, "target": _xy(targets[0]),
-                       "leader": packs.first.leader, "robots": robots}
-    if len(targets) > 1:
-        line.update(targets=[_xy(t) for t in targets], caught=list(caught),
-                    leaders=[r.leader if r is not None else None for r in packs.roles])
-        for name, robot in robots.items():
-            robot["prey"] = packs.prey_of[name]
-    return line
-
-
-def reported_packs(names: Sequence[str], positions: Array, reported: Mapping[str, Reported],
-                   previous: Mapping[str, Decision], previous_packs: Packs | None,
-                   prey_count: int) -> tuple[dict[str, Decision], Packs]:
-    """The decisions and packs of one iteration as the robots reported them.
-
-    A robot that reported nothing (an inactive hunter) holds its position in its
-    ``previous`` role and stays in its previous pack (the first prey's if it never had
-    one). Each pack's leader is the first of its robots in the leader role; a pack without
-    robots has no roles (``None``), as a caught prey's pack in
-    :meth:`Coordinator.assign_packs` once its hunters are allocated anew.
-    """
-    decisions = {}
-    prey_of = {}
-    for i, name in enumerate(names):
-        if name in reported:
-            prey_of[name], decisions[name] = reported[name]
-        else:
-            prey_of[name] = previous_packs.prey_of.get(name, 0) if previous_packs else 0
-            decisions[name] = Decision.hold(previous.get(name),
-                                            (float(positions[i, 0]), float(positions[i, 1])))
-    roles: list[RoleState | None] = []
-    for k in range(prey_count):
-        members = [n for n in names if prey_of[n] == k]
-        leader = next((n for n in members if decisions[n].role is Role.LEADER), "")
-        roles.append(RoleState(leader, {n: decisions[n].role for n in members})
-                     if members else None)
-    return decisions, Packs(prey_of, tuple(roles))
-
-
-@dataclass
-class RunResult:
-    """A finished run: its summary and its trace."""
-
-    summary: dict[str, Any]
-    trace: list[TraceLine]
-
-
-def summarize(world: World, seed: int, capture: CaptureResult, complete: bool = True,
-              outages: Sequence[dict[str, Any]] = ()) -> dict[str, Any]:
-    """The run's summary, in the format of ``wolfhunt-sim --summary``.
-
-    ``complete`` is false for a run that was stopped before capture or its iteration
-    limit; its other fields then describe the run up to where it stopped. ``outages``
-    are the node graph's record of the nodes it missed (a headless run has none). With
-    several prey, the capture fields come from the world's record of each prey
-    (``capture`` is not used): see the module's documentation.
-    """
-    metrics = world.metrics
-
-    def finite(value: float) -> float | None:
-        return value if math.isfinite(value) else None
-
-    summary: dict[str, Any] = {
-        "captured": capture.captured,
-        "capture_iteration": world.iteration if capture.captured else None,
-        "capture_position": _xy(world.target) if capture.captured else None,
-        "iterations": world.iteration,
-        "encircling": list(capture.encircling) if capture.captured else [],
-        "min_obstacle_clearance": finite(metrics.min_obstacle_clearance),
-        "min_robot_separation": finite(metrics.min_robot_separation),
-        "collisions": metrics.collisions,
-        "path_length": dict(zip(metrics.names, metrics.path_length, strict=True)),
-        "seed": seed,
-        "complete": complete,
-        "outages": [dict(o) for o in outages],
-    }
-    if len(world.targets) > 1:
-        prey = [{"captured": caught is not None, "capture_iteration": caught,
-                 "capture_position": _xy(world.targets[k]) if caught is not None else None,
-                 "encircling": list(world.encircling[k])}
-                for k, caught in enumerate(world.caught)]
-        done = all(caught is not None for caught in world.caught)
-        last = max(range(len(prey)), key=lambda k: (world.caught[k] or 0, k))
-        summary.update(captured=done,
-                       capture_iteration=prey[last]["capture_iteration"] if done else None,
-                       capture_position=prey[last]["capture_position"] if done else None,
-                       encircling=prey[last]["encircling"] if done else [], prey=prey)
-    return summary
-
-
-class Coordinator:
-    """Allocation and role assignment that remember the previous iteration's."""
-
-    def __init__(self, scenario: Scenario) -> None:
-        self.scenario = scenario
-        self.packs: Packs | None = None
-        self._planners: dict[int, tuple[tuple[str, ...], RingPlanner]] = {}
-        self._allocated_for: tuple[tuple[str, ...], tuple[bool, ...]] | None = None
-
-    @property
-    def roles(self) -> RoleState | None:
-        """The first pack's roles of the last assignment (the roles, with one prey)."""
-        return self.packs.roles[0] if self.packs is not None else None
-
-    def assign(self, names: Sequence[str], positions: Array, target: Point) -> RoleState:
-        """Elect the leader and balance the antagonists for the current state (one prey)."""
-        roles = self.assign_packs(names, positions, [target], [True]).roles[0]
-        assert roles is not None
-        return roles
-
-    def assign_packs(self, names: Sequence[str], positions: Array, targets: Sequence[Point],
-                     hunted: Sequence[bool]) -> Packs:
-        """Allocate the hunters to the hunted prey, then elect each pack's roles.
-
-        The allocation (:func:`~wolfhunt_ros.core.packs.allocate`) is kept until the
-        hunters or the hunted prey change; each pack's roles follow from its previous ones.
-        """
-        points = [(float(p[0]), float(p[1])) for p in positions]
-        key = (tuple(names), tuple(hunted))
-        if self.packs is None or key != self._allocated_for:
-            prey_of = allocate(names, points, targets, hunted)
-            self._allocated_for = key
-        else:
-            prey_of = dict(self.packs.prey_of)
-        strategy = STRATEGIES[self.scenario.strategy]
-        roles: list[RoleState | None] = []
-        for k, target in enumerate(targets):
-            members = [i for i, name in enumerate(names) if prey_of[name] == k]
-            if not members:
-                roles.append(None)
-                continue
-            previous = self.packs.roles[k] if self.packs is not None else None
-            pack = assign_roles([names[i] for i in members], [points[i] for i in members],
-                                target, previous, self.scenario.wsa.antagonism,
-                                strategy.antagonists)
-            if strategy.targeting == "slots":
-                pack_names = tuple(names[i] for i in members)
-                kept = self._planners.get(k)
-                if kept is None or kept[0] != pack_names:  # a new pack starts a new ring
-                    kept = (pack_names, RingPlanner(self.scenario))
-                    self._planners[k] = kept
-                ring = kept[1].plan(list(pack_names), positions[members], target)
-                pack = dataclasses.replace(pack, ring=ring)
-            roles.append(pack)
-        self.packs = Packs(prey_of, tuple(roles))
-        return self.packs
+from .wsa import Decision
 
 
 class Hunt:
@@ -291,7 +110,7 @@ class Hunt:
 
     def summary(self, complete: bool = True,
                 outages: Sequence[dict[str, Any]] = ()) -> dict[str, Any]:
-        """The run's summary (:func:`summarize`) as it stands."""
+        """The run's summary (:func:`~wolfhunt_ros.core.summary.summarize`) as it stands."""
         return summarize(self.world, self.seed, self.capture or self.world.capture(),
                          complete, outages)
 

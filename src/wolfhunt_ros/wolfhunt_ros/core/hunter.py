@@ -18,11 +18,11 @@ from .apf import apf_field, attractive_force, saturate
 from .config import DIFF_DRIVE, Scenario
 from .drive import unicycle_command
 from .encircle import lead_target
+from .geometry import obstacle_array
 from .rng import DecisionStream
 from .strategy import STRATEGIES
 from .types import Array, Point
 from .voronoi import squeeze_point
-from .world import obstacle_array
 from .wsa import Behaviour, Decision, RoleState, decide
 
 

@@ -25,6 +25,7 @@ from collections.abc import Sequence
 from functools import lru_cache
 
 from .config import Obstacle, Workspace
+from .geometry import in_obstacle
 from .types import Point
 
 WALL = -1
@@ -111,11 +112,6 @@ def area(polygon: Polygon) -> float:
         q = polygon[(k + 1) % len(polygon)][0]
         total += p[0] * q[1] - q[0] * p[1]
     return 0.5 * total
-
-
-def in_obstacle(point: Point, obstacles: Sequence[Obstacle]) -> bool:
-    """Whether ``point`` lies inside (or on) an obstacle."""
-    return any(math.dist(point, o.center) <= o.radius for o in obstacles)
 
 
 def _circle_crossings(p: Point, q: Point, obstacle: Obstacle) -> list[float]:

@@ -11,9 +11,10 @@ import numpy as np
 from .apf import repulsion_magnitude
 from .config import DIFF_DRIVE, Obstacle, Scenario, Workspace
 from .drive import integrate_unicycle, start_headings, yaw, yaw_quaternions
+from .geometry import in_obstacle, obstacle_array, widest_gap, wrap
 from .rng import agent_generator
 from .types import Array, Point
-from .voronoi import farthest_point, in_obstacle
+from .voronoi import farthest_point
 
 PREY_NAME = "target"
 PREY_RESAMPLES = 16
@@ -31,12 +32,6 @@ MAXMIN_REACH = (1.0, 0.5)
 def prey_name(index: int) -> str:
     """The name (and random stream) of prey ``index``: ``target``, ``target_2``, ..."""
     return PREY_NAME if index == 0 else f"{PREY_NAME}_{index + 1}"
-
-
-def obstacle_array(obstacles: Sequence[Obstacle]) -> Array:
-    """Obstacles as rows ``(x, y, radius)``."""
-    rows = [(o.center[0], o.center[1], o.radius) for o in obstacles]
-    return np.array(rows, dtype=np.float64).reshape(len(rows), 3)
 
 
 def integrate(positions: Array, velocities: Array, dt: float, workspace: Workspace,
@@ -354,27 +349,6 @@ def check_wall_capture(target: Point, positions: Array, radius: float, min_hunte
     return all(any(abs(wrap(c + side * h - other)) < width
                    for k, (other, width) in enumerate(arcs) if k != j)
                for j, (c, h) in enumerate(arcs) for side in (-1.0, 1.0))
-
-
-def widest_gap(centre: Point, positions: Array) -> tuple[float, float]:
-    """The widest angular gap between the robots (rows x, y) seen from ``centre``.
-
-    Returns the gap and the bearing of its middle, in ``(-π, π]``. The robots are inside
-    the hull around ``centre`` exactly when the gap is below π (:func:`check_capture`).
-    """
-    angles = sorted(math.atan2(float(p[1]) - centre[1], float(p[0]) - centre[0])
-                    for p in positions)
-    best, middle = -1.0, 0.0
-    for k, a in enumerate(angles):
-        b = angles[k + 1] if k + 1 < len(angles) else angles[0] + 2.0 * math.pi
-        if b - a > best:
-            best, middle = b - a, a + 0.5 * (b - a)
-    return best, wrap(middle)
-
-
-def wrap(angle: float) -> float:
-    """The angle in ``(-π, π]``."""
-    return math.atan2(math.sin(angle), math.cos(angle))
 
 
 class Metrics:

@@ -12,13 +12,9 @@ import enum
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
 
 from .config import Workspace, WsaParams
-from .types import Point
-
-if TYPE_CHECKING:
-    from .encircle import Ring
+from .types import Point, Ring
 
 
 class Role(enum.IntEnum):

@@ -32,7 +32,7 @@ from rclpy.node import Node
 from wolfhunt_msgs.msg import HuntStatus, RoleArray, Step
 
 from ..convert import hunted_of, role_array_msg, status_problem, step_problem
-from ..core.engine import Coordinator
+from ..core.coordinator import Coordinator
 from ..core.pacing import StepInbox, fresh
 from ..core.types import Array, Point
 from ..core.world import prey_name

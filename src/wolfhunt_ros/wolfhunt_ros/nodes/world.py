@@ -73,14 +73,15 @@ from ..convert import (
     twist_problem,
 )
 from ..core.config import scenario_to_dict
+from ..core.coordinator import reported_packs
 from ..core.drive import command_from_twist, twist_fields
-from ..core.encircle import Ring
-from ..core.engine import Hunt, TraceLine, reported_packs
+from ..core.engine import Hunt
 from ..core.io import JsonlStream, write_json
 from ..core.pacing import LockstepPacer, Outages, TickSchedule
 from ..core.packs import Reported
 from ..core.schema import Bound, Param
-from ..core.types import Point
+from ..core.trace import TraceLine
+from ..core.types import Point, Ring
 from ..core.world import prey_name
 from ..core.wsa import Role
 from ..markers import scene_markers

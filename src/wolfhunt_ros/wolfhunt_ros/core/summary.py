@@ -1,0 +1,71 @@
+"""The run's summary, in the format of ``wolfhunt-sim --summary``, and the finished run.
+
+The summary has the capture (``captured``, ``capture_iteration``, ``capture_position``,
+``encircling``), the ``iterations``, the world's safety and effort metrics, the ``seed``,
+whether the run is ``complete`` and the node graph's ``outages``. With several prey it also
+has ``prey``, one ``{captured, capture_iteration, capture_position, encircling}`` per prey;
+its top-level ``captured`` means every prey was caught, and ``capture_iteration``,
+``capture_position`` and ``encircling`` describe the last capture. With one prey it is as
+it always was. No equation of the paper lives here.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any
+
+from .trace import TraceLine, xy
+from .world import CaptureResult, World
+
+
+@dataclass
+class RunResult:
+    """A finished run: its summary and its trace."""
+
+    summary: dict[str, Any]
+    trace: list[TraceLine]
+
+
+def summarize(world: World, seed: int, capture: CaptureResult, complete: bool = True,
+              outages: Sequence[dict[str, Any]] = ()) -> dict[str, Any]:
+    """The run's summary, in the format of ``wolfhunt-sim --summary``.
+
+    ``complete`` is false for a run that was stopped before capture or its iteration
+    limit; its other fields then describe the run up to where it stopped. ``outages``
+    are the node graph's record of the nodes it missed (a headless run has none). With
+    several prey, the capture fields come from the world's record of each prey
+    (``capture`` is not used): see the module's documentation.
+    """
+    metrics = world.metrics
+
+    def finite(value: float) -> float | None:
+        return value if math.isfinite(value) else None
+
+    summary: dict[str, Any] = {
+        "captured": capture.captured,
+        "capture_iteration": world.iteration if capture.captured else None,
+        "capture_position": xy(world.target) if capture.captured else None,
+        "iterations": world.iteration,
+        "encircling": list(capture.encircling) if capture.captured else [],
+        "min_obstacle_clearance": finite(metrics.min_obstacle_clearance),
+        "min_robot_separation": finite(metrics.min_robot_separation),
+        "collisions": metrics.collisions,
+        "path_length": dict(zip(metrics.names, metrics.path_length, strict=True)),
+        "seed": seed,
+        "complete": complete,
+        "outages": [dict(o) for o in outages],
+    }
+    if len(world.targets) > 1:
+        prey = [{"captured": caught is not None, "capture_iteration": caught,
+                 "capture_position": xy(world.targets[k]) if caught is not None else None,
+                 "encircling": list(world.encircling[k])}
+                for k, caught in enumerate(world.caught)]
+        done = all(caught is not None for caught in world.caught)
+        last = max(range(len(prey)), key=lambda k: (world.caught[k] or 0, k))
+        summary.update(captured=done,
+                       capture_iteration=prey[last]["capture_iteration"] if done else None,
+                       capture_position=prey[last]["capture_position"] if done else None,
+                       encircling=prey[last]["encircling"] if done else [], prey=prey)
+    return summary
