@@ -3,7 +3,7 @@
 :class:`Coordinator` is what the coordinator node and the headless loop run each
 iteration: the allocation of the hunters to the hunted prey
 (:func:`~wolfhunt_ros.core.packs.allocate`), each pack's leader election and antagonist
-balance (paper section 3.1.1-3.1.2, :func:`~wolfhunt_ros.core.wsa.assign_roles`) and,
+balance (paper sections 3.1.1-3.1.2, :func:`~wolfhunt_ros.core.wsa.assign_roles`) and,
 under ``encircle``, each pack's ring (:class:`~wolfhunt_ros.core.encircle.RingPlanner`),
 remembered from one iteration to the next. :func:`reported_packs` rebuilds the packs of an
 iteration from what the robots reported (the world node, a bag's replay).

@@ -5,6 +5,10 @@ robot, so both produce identical numbers. Both follow the scenario's strategy
 (:mod:`~wolfhunt_ros.core.strategy`). A strategy that steers at every control step
 (``per_step``) computes the virtual target again from each control step's state, with the
 roles of the last decision (:meth:`HunterBrain.steer`).
+
+The equations are those of the modules it draws on: the roles' virtual targets of
+:mod:`~wolfhunt_ros.core.wsa` (eqs. 1-8, 17.a-c) and the APF of
+:mod:`~wolfhunt_ros.core.apf` (eqs. 9-19); ``no-apf`` keeps eq. 11's attraction alone.
 """
 
 from __future__ import annotations

@@ -1,4 +1,12 @@
-"""The world: robot physics, the prey (one or several), capture detection and metrics."""
+"""The world: robot physics, the prey (one or several), capture detection and metrics.
+
+What the world node runs (the order of a step is :class:`~wolfhunt_ros.core.engine.Hunt`'s):
+the holonomic kinematics (the unicycle's are :mod:`~wolfhunt_ros.core.drive`'s), the prey
+models (the paper's random walk of section 4; beyond the paper the evasive prey, whose
+flight is the repulsion of eqs. 15/19, and the ``maxmin`` and ``voronoi`` prey), the
+capture rule and its walls-as-enclosure variant, and the safety and effort metrics (the
+best cost of Fig. 13).
+"""
 
 from __future__ import annotations
 

@@ -2,6 +2,8 @@
 
 Everything here works on plain 2-D points (``tuple[float, float]``) with scalar ``math``
 so that the headless simulator and a hunter process compute bit-identical virtual targets.
+It holds the fitness, the leader election and antagonist balance (sections 3.1.1-3.1.2)
+and each role's virtual target (eqs. 1-8, 17.a-c), each function citing its equations.
 Equation numbers refer to the paper; ``shared/paper/EQUATIONS.md`` records how each
 garbled equation was read.
 """
