@@ -6,7 +6,6 @@ task costs no run and duplicates none; a worker with other code stops the experi
 
 from __future__ import annotations
 
-import csv
 import json
 import os
 import signal
@@ -18,7 +17,7 @@ import pytest
 from distributed import Client, LocalCluster
 from distributed.diagnostics.plugin import WorkerPlugin
 
-from wolfhunt_ros import cluster, experiments
+from wolfhunt_ros import cluster, experiments, runs
 from wolfhunt_ros.core.config import default_scenario_path
 
 ARGV = ["--seeds", "5", "--max-iterations", "40", "--strategies", "paper", "pursuit",
@@ -42,7 +41,7 @@ def local_csv(tmp_path_factory):
 
 
 def run_key(row):
-    return (row["set"], row["scenario"], row["strategy"], row["seed"], row["apf.repulsion"])
+    return (row.set, row.scenario, row.strategy, row.seed, row.point["apf.repulsion"])
 
 
 class CountingBar:
@@ -129,9 +128,7 @@ def test_a_killed_worker_costs_no_run_and_duplicates_none(local_cluster, local_c
     processing = Counter(entry[0] for entry in local_cluster.scheduler.transition_log
                          if entry[2] == "processing")
     assert max(processing.values()) >= 2, "no task was run again"
-    with (out / "runs.csv").open(newline="") as stream:
-        rows = list(csv.DictReader(stream))
-    keys = [run_key(r) for r in rows]
+    keys = [run_key(r) for r in runs.read_runs(out / "runs.csv").rows]
     assert len(keys) == len(set(keys)) == 28
     assert (out / "runs.csv").read_text() == local_csv
     assert CountingBar.updates == 28

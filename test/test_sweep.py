@@ -2,13 +2,12 @@
 
 from __future__ import annotations
 
-import csv
 import dataclasses
 import json
 
 import pytest
 
-from wolfhunt_ros import experiments, sensitivity, sweep
+from wolfhunt_ros import experiments, runs, sensitivity, sweep
 from wolfhunt_ros.core.config import default_scenario_path, load_scenario, with_fields
 from wolfhunt_ros.core.engine import run
 from wolfhunt_ros.core.generate import random_scenario
@@ -19,8 +18,7 @@ SWEEP = ["--sweep", "wsa.step_factor=0.04,0.05", "apf.repulsion=0.25:0.5:2"]
 
 
 def read_rows(folder):
-    with (folder / "runs.csv").open(newline="") as stream:
-        return list(csv.DictReader(stream))
+    return runs.read_runs(folder / "runs.csv").rows
 
 
 @pytest.fixture(scope="module")
@@ -102,30 +100,29 @@ def test_a_cross_field_failure_of_two_fields_names_the_point():
 
 
 def test_swept_values_are_columns_and_each_run_is_there_once(swept):
-    rows = read_rows(swept)
-    assert list(rows[0]) == [*experiments.COLUMNS, "wsa.step_factor", "apf.repulsion"]
-    keys = [(r["set"], r["scenario"], r["strategy"], r["seed"], r["wsa.step_factor"],
-             r["apf.repulsion"]) for r in rows]
+    rows, columns = runs.read_runs(swept / "runs.csv")
+    assert columns == ("wsa.step_factor", "apf.repulsion")
+    keys = [(r.set, r.scenario, r.strategy, r.seed, r.point["wsa.step_factor"],
+             r.point["apf.repulsion"]) for r in rows]
     assert len(keys) == len(set(keys)) == 2 * (3 + 2) * 4
-    paper = [(r["wsa.step_factor"], r["apf.repulsion"], r["seed"], r["strategy"])
-             for r in rows if r["set"] == "paper"]
-    assert paper == [(s, k, str(seed), strategy) for s in ("0.04", "0.05")
-                     for k in ("0.25", "0.5") for seed in range(3)
+    paper = [(r.point["wsa.step_factor"], r.point["apf.repulsion"], r.seed, r.strategy)
+             for r in rows if r.set == "paper"]
+    assert paper == [(s, k, seed, strategy) for s in (0.04, 0.05)
+                     for k in (0.25, 0.5) for seed in range(3)
                      for strategy in ("paper", "no-antagonists")]
+    assert ",0.04,0.25\n" in (swept / "runs.csv").read_text()
 
 
 def test_a_swept_row_is_the_run_of_the_scenario_with_those_values(swept):
     base = dataclasses.replace(load_scenario(default_scenario_path()), max_iterations=40)
     for row in read_rows(swept):
-        if row["strategy"] != "paper" or row["seed"] != "1":
+        if row.strategy != "paper" or row.seed != 1:
             continue
-        scene = base if row["set"] == "paper" else random_scenario(1, 4, (6, 12), base=base)
-        scenario = with_fields(dataclasses.replace(scene, strategy="paper"), {
-            "wsa.step_factor": float(row["wsa.step_factor"]),
-            "apf.repulsion": float(row["apf.repulsion"])})
+        scene = base if row.set == "paper" else random_scenario(1, 4, (6, 12), base=base)
+        scenario = with_fields(dataclasses.replace(scene, strategy="paper"), row.point)
         summary = run(scenario, 1).summary
-        assert int(row["iterations"]) == summary["iterations"]
-        assert float(row["mean_path_length"]) == sum(summary["path_length"].values()) / 4
+        assert row.iterations == summary["iterations"]
+        assert row.mean_path_length == sum(summary["path_length"].values()) / 4
 
 
 def test_the_summary_has_a_group_per_point_with_intervals(swept):
@@ -138,11 +135,10 @@ def test_the_summary_has_a_group_per_point_with_intervals(swept):
     assert len(groups) == 2 * 4
     for g in groups:
         point = g["point"]
-        members = [r for r in rows if r["set"] == "random-4" and r["strategy"] == g["strategy"]
-                   and float(r["wsa.step_factor"]) == point["wsa.step_factor"]
-                   and float(r["apf.repulsion"]) == point["apf.repulsion"]]
+        members = [r for r in rows if r.set == "random-4" and r.strategy == g["strategy"]
+                   and r.point == point]
         assert g["runs"] == len(members) == 2
-        assert g["captured"] == sum(r["captured"] == "True" for r in members)
+        assert g["captured"] == sum(r.captured for r in members)
         low, high = g["capture_rate_ci95"]
         assert 0.0 <= low <= g["capture_rate"] <= high <= 1.0
 
@@ -235,7 +231,7 @@ def test_the_sensitivity_page_says_what_its_numbers_say(page):
     out, doc = page
     text = doc.read_text()
     rows = read_rows(out)
-    assert {r["set"] for r in rows} == {
+    assert {r.set for r in rows} == {
         "paper-no-antagonists", "random-no-antagonists", "paper-antagonism",
         "random-antagonism", "paper-step_factor-convergence",
         "random-step_factor-convergence"}
@@ -247,14 +243,14 @@ def test_the_sensitivity_page_says_what_its_numbers_say(page):
                     "## What these numbers cannot say"):
         assert heading in text
     # The Δ of λ = 1.5 on the paper's scene, computed here from the CSV, is on the page.
-    def runs(value):
-        return iterations_by_run([r for r in rows if r["set"] == "paper-antagonism"
-                                  and r["wsa.antagonism"] == value])
-    mean, low, high, _ = paired(runs("1.5"), runs("2.0"))
+    def at(value):
+        return iterations_by_run([r for r in rows if r.set == "paper-antagonism"
+                                  and r.point["wsa.antagonism"] == value])
+    mean, low, high, _ = paired(at(1.5), at(2.0))
     assert f"| {mean:+.2f} ({low:+.2f} to {high:+.2f}) |" in text
     # So is the antagonist's comparison at the default, against the baseline set.
-    baseline = iterations_by_run([r for r in rows if r["set"] == "paper-no-antagonists"])
-    mean, low, high, _ = paired(runs("2.0"), baseline)
+    baseline = iterations_by_run([r for r in rows if r.set == "paper-no-antagonists"])
+    mean, low, high, _ = paired(at(2.0), baseline)
     assert f"| 2 (default) | {mean:+.2f} ({low:+.2f} to {high:+.2f})" in text
     for name in ("sweep_wsa.antagonism.png", "sweep_wsa.step_factor_x_wsa.convergence.png"):
         assert (doc.parent / "sensitivity" / name).stat().st_size > 1000

@@ -11,8 +11,8 @@ workers nor on the backend.
 
 Written into ``--out`` (a new or empty folder), each file atomically:
 
-* ``runs.csv``: one row per run (:data:`COLUMNS`, then a column per swept field), in a
-  fixed order;
+* ``runs.csv``: one row per run in a fixed order, a :class:`~wolfhunt_ros.runs.RunRow`
+  (:func:`~wolfhunt_ros.runs.write_runs`: its columns, then a column per swept field);
 * ``summary.json``: the sets, and per set, strategy and grid point the capture rate with
   its 95% Wilson interval, the median capture iteration with its 95% interval, the p90,
   collisions, minimum clearances, mean path length, the failures by kind and the capture
@@ -57,23 +57,14 @@ from .core.config import (
 )
 from .core.engine import TraceLine, run
 from .core.generate import random_scenario
-from .core.io import write_csv, write_json
+from .core.io import write_json
 from .core.strategy import STRATEGIES
 from .core.world import check_wall_capture, in_obstacle
 from .report import Page, write_doc, write_figures
-from .sweep import Axis, Point, apply_point, grid, parse_sweep, scalar
+from .runs import RunRow, write_runs
+from .sweep import Axis, Point, apply_point, grid, parse_sweep
 
 EXIT_STOPPED = 1
-COLUMNS = ("set", "scenario", "strategy", "seed", "robots", "obstacles", "prey_count",
-           "prey", "speed_ratio", "captured", "capture_iteration", "capture_x", "capture_y",
-           "iterations", "prey_captured", "collisions", "min_obstacle_clearance",
-           "min_robot_separation", "mean_path_length", "complete", "failure", "flush",
-           "wall_capture_iteration")
-"""The CSV's columns: the summary's fields, with ``mean_path_length`` the mean over robots,
-then, with one prey, :func:`failure_kind` of an uncaptured run, whether the prey ended
-flush on a wall (:func:`flush`) and :func:`wall_capture_iteration`.
-
-A column per swept field follows (:func:`csv_columns`)."""
 FAILURES = ("corner", "wall", "obstacle", "stalemate")
 """The kinds of failure, in the order :func:`failure_kind` tries them."""
 
@@ -227,12 +218,6 @@ class Job:
     point: Point = ()
 
 
-def _cell(value: Any) -> Any:
-    if value is None:
-        return ""
-    return repr(value) if isinstance(value, float) else value
-
-
 def failure_kind(target: tuple[float, float], scenario: Scenario) -> str:
     """Where an uncaptured prey ended: one of :data:`FAILURES`.
 
@@ -279,8 +264,8 @@ def wall_capture_iteration(trace: Sequence[TraceLine], scenario: Scenario) -> in
     return None
 
 
-def run_job(job: Job) -> list[Any]:
-    """Run one job; its CSV row (floats written so that they read back exactly)."""
+def run_job(job: Job) -> RunRow:
+    """Run one job; its row."""
     scenario = dataclasses.replace(job.scenario, strategy=job.strategy)
     result = run(scenario, job.seed)
     summary = result.summary
@@ -290,28 +275,26 @@ def run_job(job: Job) -> list[Any]:
     paths = list(summary["path_length"].values())
     prey_captured = (sum(p["captured"] for p in summary["prey"]) if "prey" in summary
                      else int(summary["captured"]))
-    values = {
-        "set": job.set_name, "scenario": job.label, "strategy": job.strategy,
-        "seed": job.seed, "robots": len(scenario.robots), "obstacles": len(scenario.obstacles),
-        "prey_count": len(scenario.target.starts), "prey": scenario.prey.motion,
-        "speed_ratio": scenario.prey.speed_ratio if scenario.prey.motion != "random" else None,
-        "captured": summary["captured"], "capture_iteration": summary["capture_iteration"],
-        "capture_x": position[0], "capture_y": position[1],
-        "iterations": summary["iterations"], "prey_captured": prey_captured,
-        "collisions": summary["collisions"],
-        "min_obstacle_clearance": summary["min_obstacle_clearance"],
-        "min_robot_separation": summary["min_robot_separation"],
-        "mean_path_length": sum(paths) / len(paths), "complete": summary["complete"],
-        "failure": failure_kind(end, scenario) if one_prey and not summary["captured"]
+    return RunRow(
+        set=job.set_name, scenario=job.label, strategy=job.strategy, seed=job.seed,
+        robots=len(scenario.robots), obstacles=len(scenario.obstacles),
+        prey_count=len(scenario.target.starts), prey=scenario.prey.motion,
+        speed_ratio=scenario.prey.speed_ratio if scenario.prey.motion != "random" else None,
+        captured=summary["captured"], capture_iteration=summary["capture_iteration"],
+        capture_x=position[0], capture_y=position[1], iterations=summary["iterations"],
+        prey_captured=prey_captured, collisions=summary["collisions"],
+        min_obstacle_clearance=summary["min_obstacle_clearance"],
+        min_robot_separation=summary["min_robot_separation"],
+        mean_path_length=sum(paths) / len(paths), complete=summary["complete"],
+        failure=failure_kind(end, scenario) if one_prey and not summary["captured"]
         else None,
-        "flush": flush(end, scenario) if one_prey else None,
-        "wall_capture_iteration": wall_capture_iteration(result.trace, scenario)
+        flush=flush(end, scenario) if one_prey else None,
+        wall_capture_iteration=wall_capture_iteration(result.trace, scenario)
         if one_prey else None,
-    }
-    return [_cell(values[column]) for column in COLUMNS]
+        point=dict(job.point))
 
 
-def _run_indexed(item: tuple[int, Job]) -> tuple[int, list[Any]]:
+def _run_indexed(item: tuple[int, Job]) -> tuple[int, RunRow]:
     return item[0], run_job(item[1])
 
 
@@ -355,14 +338,14 @@ Backend = LocalBackend | ClusterBackend
 
 
 def execute(sets: Sequence[tuple[SetSpec, list[Job]]], backend: Backend
-            ) -> tuple[list[list[Any] | None], dict[str, float], str | None]:
+            ) -> tuple[list[RunRow | None], dict[str, float], str | None]:
     """Run every set's jobs; their rows, each set's wall time, why the runs stopped early.
 
     A job's row is None if it did not run; the reason is None if the runs did not stop. An
     interruption (``KeyboardInterrupt``, which SIGTERM raises too) or a cluster worker
     with other code stops the runs; the rows finished so far are kept.
     """
-    rows: list[list[Any] | None] = [None] * sum(len(jobs) for _, jobs in sets)
+    rows: list[RunRow | None] = [None] * sum(len(jobs) for _, jobs in sets)
     times: dict[str, float] = {}
     previous = signal.signal(signal.SIGTERM, _raise_interrupt)
     bar = tqdm(total=len(rows), unit="run", disable=None, file=sys.stderr)
@@ -417,29 +400,23 @@ def median_interval(values: Sequence[float]) -> tuple[float, float] | None:
     return (ordered[k - 1], ordered[n - k]) if k else None
 
 
-def _number(row: dict[str, str], key: str) -> float | None:
-    return float(row[key]) if row[key] != "" else None
-
-
-def aggregate(rows: Sequence[dict[str, str]]) -> dict[str, Any]:
-    """The statistics of a group of runs (rows as read from the CSV: strings).
+def aggregate(rows: Sequence[RunRow]) -> dict[str, Any]:
+    """The statistics of a group of runs.
 
     ``failures`` counts the uncaptured runs by :func:`failure_kind`, ``flush_failures``
     those whose prey ended flush on a wall (:func:`flush`); the ``wall_rule_*`` fields are
     the capture under the walls rule (:func:`wall_capture_iteration`).
     """
     n = len(rows)
-    captured = [r for r in rows if r["captured"] == "True"]
-    iterations = np.array([float(r["capture_iteration"]) for r in captured])
-    clearances = [c for c in (_number(r, "min_obstacle_clearance") for r in rows)
-                  if c is not None]
-    separations = [s for s in (_number(r, "min_robot_separation") for r in rows)
-                   if s is not None]
+    captured = [r for r in rows if r.captured]
+    iterations = np.array([r.capture_iteration for r in captured], dtype=float)
+    clearances = [r.min_obstacle_clearance for r in rows if r.min_obstacle_clearance is not None]
+    separations = [r.min_robot_separation for r in rows if r.min_robot_separation is not None]
     low, high = wilson(len(captured), n)
     median_ci = median_interval(iterations.tolist())
-    failed = [r for r in rows if r["failure"]]
-    walled = [r for r in rows if r["wall_capture_iteration"] != ""]
-    wall_iterations = np.array([float(r["wall_capture_iteration"]) for r in walled])
+    failed = [r for r in rows if r.failure is not None]
+    walled = [r.wall_capture_iteration for r in rows if r.wall_capture_iteration is not None]
+    wall_iterations = np.array(walled, dtype=float)
     return {
         "runs": n,
         "captured": len(captured),
@@ -448,36 +425,23 @@ def aggregate(rows: Sequence[dict[str, str]]) -> dict[str, Any]:
         "capture_iteration_median": float(np.median(iterations)) if captured else None,
         "capture_iteration_median_ci95": list(median_ci) if median_ci else None,
         "capture_iteration_p90": float(np.percentile(iterations, 90)) if captured else None,
-        "mean_iterations": float(np.mean([float(r["iterations"]) for r in rows])),
-        "collisions": sum(int(r["collisions"]) for r in rows),
-        "runs_with_collisions": sum(int(r["collisions"]) > 0 for r in rows),
+        "mean_iterations": float(np.mean([r.iterations for r in rows])),
+        "collisions": sum(r.collisions for r in rows),
+        "runs_with_collisions": sum(r.collisions > 0 for r in rows),
         "min_obstacle_clearance": min(clearances) if clearances else None,
         "min_robot_separation": min(separations) if separations else None,
-        "mean_path_length": float(np.mean([float(r["mean_path_length"]) for r in rows])),
-        "failures": {kind: sum(r["failure"] == kind for r in failed) for kind in FAILURES},
-        "flush_failures": sum(r["flush"] == "True" for r in failed),
+        "mean_path_length": float(np.mean([r.mean_path_length for r in rows])),
+        "failures": {kind: sum(r.failure == kind for r in failed) for kind in FAILURES},
+        "flush_failures": sum(bool(r.flush) for r in failed),
         "wall_rule_captured": len(walled),
         "wall_rule_rate_ci95": list(wilson(len(walled), n)),
         "wall_rule_median": float(np.median(wall_iterations)) if walled else None,
     }
 
 
-def csv_columns(specs: Sequence[SetSpec]) -> tuple[str, ...]:
-    """The CSV's columns: :data:`COLUMNS`, then every swept field, in order of appearance."""
-    swept = dict.fromkeys(field for spec in specs for field, _ in spec.sweep)
-    return (*COLUMNS, *swept)
-
-
-def csv_row(job: Job, row: Sequence[Any], columns: Sequence[str]) -> list[Any]:
-    """A run's row of :data:`COLUMNS` with the job's grid point in the swept columns."""
-    point = dict(job.point)
-    return [*row, *(_cell(point.get(field)) for field in columns[len(COLUMNS):])]
-
-
-def as_dicts(rows: Iterable[Sequence[Any]], columns: Sequence[str] = COLUMNS
-             ) -> list[dict[str, str]]:
-    """Rows as the CSV reads back: column name to text."""
-    return [{c: str(v) for c, v in zip(columns, row, strict=True)} for row in rows]
+def swept_fields(specs: Sequence[SetSpec]) -> tuple[str, ...]:
+    """Every swept field of the sets, in order of appearance: the CSV's last columns."""
+    return tuple(dict.fromkeys(field for spec in specs for field, _ in spec.sweep))
 
 
 def set_strategies(spec: SetSpec, strategies: Sequence[str]) -> list[str]:
@@ -488,7 +452,7 @@ def set_strategies(spec: SetSpec, strategies: Sequence[str]) -> list[str]:
 
 
 def summarize_experiment(specs: Sequence[SetSpec], strategies: Sequence[str],
-                         rows: Sequence[dict[str, str]]) -> list[dict[str, Any]]:
+                         rows: Sequence[RunRow]) -> list[dict[str, Any]]:
     """One entry per set, strategy and grid point with runs: :func:`aggregate` of its rows.
 
     A swept set's entries carry their ``point`` (field to value), in grid order.
@@ -497,13 +461,12 @@ def summarize_experiment(specs: Sequence[SetSpec], strategies: Sequence[str],
     for spec in specs:
         fields = [field for field, _ in spec.sweep]
         for strategy in set_strategies(spec, strategies):
-            points: dict[tuple[str, ...], list[dict[str, str]]] = {}
+            points: dict[tuple[Any, ...], list[RunRow]] = {}
             for r in rows:
-                if r["set"] == spec.name and r["strategy"] == strategy:
-                    points.setdefault(tuple(r[f] for f in fields), []).append(r)
+                if r.set == spec.name and r.strategy == strategy:
+                    points.setdefault(tuple(r.point[f] for f in fields), []).append(r)
             for values, members in points.items():
-                point = ({"point": {f: scalar(v) for f, v in zip(fields, values, strict=True)}}
-                         if fields else {})
+                point = ({"point": dict(zip(fields, values, strict=True))} if fields else {})
                 groups.append({"set": spec.name, "strategy": strategy, **point,
                                **aggregate(members)})
     return groups
@@ -659,11 +622,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     start = time.perf_counter()
     results, times, stopped = execute(sets, backend)
     wall = time.perf_counter() - start
-    columns = csv_columns(specs)
-    rows = [csv_row(job, row, columns)
-            for job, row in zip((job for _, jobs in sets for job in jobs), results, strict=True)
-            if row is not None]
-    records = as_dicts(rows, columns)
+    rows = [row for row in results if row is not None]
     used = dict.fromkeys(s for spec in specs for s in set_strategies(spec, strategies))
     summary = {
         "command": " ".join(["wolfhunt-experiments", *(argv if argv is not None
@@ -674,18 +633,18 @@ def main(argv: Sequence[str] | None = None) -> int:
         "load_average": {"start": list(load), "end": list(os.getloadavg())},
         "strategies": {name: STRATEGIES[name].description for name in used},
         "sets": [{**spec.describe(), "wall_time_s": times.get(spec.name)} for spec in specs],
-        "groups": summarize_experiment(specs, strategies, records),
+        "groups": summarize_experiment(specs, strategies, rows),
     }
-    write_csv(out / "runs.csv", columns, rows)
+    write_runs(out / "runs.csv", rows, swept_fields(specs))
     write_json(out / "summary.json", summary)
     if stopped is not None:
         print(f"wolfhunt-experiments: {stopped}: {len(rows)} of {planned} runs written to "
               f"{out / 'runs.csv'}, summary marked incomplete", file=sys.stderr)
         return EXIT_STOPPED
-    figures = write_figures(summary, records, out / "figures")
+    figures = write_figures(summary, rows, out / "figures")
     if args.doc:
         page = PRESETS[args.preset].page if args.preset else write_doc
-        page(Path(args.doc), summary, records, figures)
+        page(Path(args.doc), summary, rows, figures)
     print(f"{planned} runs in {wall:.1f} s on {backend.where}; wrote {out}")
     return 0
 

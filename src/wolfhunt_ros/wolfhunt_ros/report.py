@@ -29,8 +29,11 @@ from matplotlib.patches import Rectangle  # noqa: E402
 from matplotlib.ticker import NullLocator, ScalarFormatter  # noqa: E402
 
 from .core.io import write_bytes, write_text  # noqa: E402
+from .runs import RunRow  # noqa: E402
 
-Rows = Sequence[dict[str, str]]
+Rows = Sequence[RunRow]
+RunKey = tuple[str, int]
+"""A run's scenario and seed: what pairs the runs of two groups."""
 Figures = Sequence[tuple[str, Path]]
 Page = Callable[[Path, dict[str, Any], Rows, Figures], None]
 """What ``--doc`` writes: ``page(path, summary, rows, figures)``."""
@@ -61,12 +64,12 @@ def capture_iteration_figure(summary: dict[str, Any], rows: Rows, path: Path) ->
                                 squeeze=False, sharey=True)
     for ax, name in zip(axes.flat, sets, strict=False):
         for strategy in _strategies(summary):
-            runs = [r for r in rows if r["set"] == name and r["strategy"] == strategy]
+            runs = [r for r in rows if r.set == name and r.strategy == strategy]
             if not runs:
                 continue
-            captured = sorted(int(r["capture_iteration"]) for r in runs
-                              if r["captured"] == "True")
-            limit = max(int(r["iterations"]) for r in runs)
+            captured = sorted(r.capture_iteration for r in runs
+                              if r.capture_iteration is not None)
+            limit = max(r.iterations for r in runs)
             xs = [0, *captured, limit]
             ys = [0.0, *((i + 1) / len(runs) for i in range(len(captured))),
                   len(captured) / len(runs)]
@@ -300,9 +303,9 @@ def write_figures(summary: dict[str, Any], rows: Rows, folder: Path) -> list[tup
     return figures + sweep_figures(summary, folder)
 
 
-def iterations_by_run(rows: Rows) -> dict[tuple[str, str], float]:
-    """The iterations of each run, by ``(scenario, seed)``: what pairs runs of two groups."""
-    return {(r["scenario"], r["seed"]): float(r["iterations"]) for r in rows}
+def iterations_by_run(rows: Rows) -> dict[RunKey, float]:
+    """The iterations of each run, by its :data:`RunKey`."""
+    return {(r.scenario, r.seed): float(r.iterations) for r in rows}
 
 
 def t_within(t: float, df: int) -> float:
@@ -349,13 +352,13 @@ def paired_difference(rows: Rows, set_name: str, first: str, second: str
 def paired_runs(rows: Rows, first: tuple[str, str], second: tuple[str, str]
                 ) -> tuple[float, float, float, int] | None:
     """:func:`paired` of two ``(set, strategy)`` groups of the same runs (scene, seed)."""
-    def by_run(group: tuple[str, str]) -> dict[tuple[str, str], float]:
-        return iterations_by_run([r for r in rows if (r["set"], r["strategy"]) == group])
+    def by_run(group: tuple[str, str]) -> dict[RunKey, float]:
+        return iterations_by_run([r for r in rows if (r.set, r.strategy) == group])
 
     return paired(by_run(first), by_run(second))
 
 
-def paired(a: Mapping[tuple[str, str], float], b: Mapping[tuple[str, str], float]
+def paired(a: Mapping[RunKey, float], b: Mapping[RunKey, float]
            ) -> tuple[float, float, float, int] | None:
     """Mean of ``a - b`` over the runs both have, its 95% interval, and n.
 
@@ -665,7 +668,7 @@ def sealing(summary: dict[str, Any], rows: Rows) -> list[str]:
              "obstacles, which bend the ring. Below: the capture rate on the random scenes "
              "by pack size.", ""]
     for spec in faster:
-        sizes = sorted({int(r["robots"]) for r in rows if r["set"] == spec["name"]})
+        sizes = sorted({r.robots for r in rows if r.set == spec["name"]})
         lines += [f"{spec['name']} (at least {sealing_robots(spec['speed_ratio'])} hunters "
                   "needed to seal):", "",
                   "| strategy | " + " | ".join(f"{n} robots" for n in sizes) + " |",
@@ -673,9 +676,9 @@ def sealing(summary: dict[str, Any], rows: Rows) -> list[str]:
         for strategy in summary["strategies"]:
             cells = []
             for n in sizes:
-                runs = [r for r in rows if r["set"] == spec["name"]
-                        and r["strategy"] == strategy and int(r["robots"]) == n]
-                caught = sum(r["captured"] == "True" for r in runs)
+                runs = [r for r in rows if r.set == spec["name"]
+                        and r.strategy == strategy and r.robots == n]
+                caught = sum(r.captured for r in runs)
                 cells.append(f"{_pct(caught / len(runs))} of {len(runs)}" if runs else "-")
             if any(c != "-" for c in cells):
                 lines.append(f"| `{strategy}` | " + " | ".join(cells) + " |")

@@ -32,9 +32,18 @@ from typing import Any
 from .core.config import PARAM_SECTIONS
 from .core.io import write_text
 from .core.schema import params_of
-from .report import Figures, Rows, group_table, iterations_by_run, paired, sweep_figure_stem
+from .report import (
+    Figures,
+    Rows,
+    RunKey,
+    group_table,
+    iterations_by_run,
+    paired,
+    sweep_figure_stem,
+)
 from .report import where as where_run
-from .sweep import Axis, scalar
+from .runs import RunRow
+from .sweep import Axis
 
 SEEDS = 100
 """Seeds of the paper's scene, and random scenes, per grid point."""
@@ -119,7 +128,7 @@ class Point:
 
     values: tuple[Any, ...]
     group: dict[str, Any]
-    runs: dict[tuple[str, str], float]
+    runs: dict[RunKey, float]
     delta: tuple[float, float, float, int] | None = None
 
     def label(self, fields: Sequence[str]) -> str:
@@ -233,11 +242,11 @@ class Result:
 
 
 def _by_point(rows: Rows, set_name: str, strategy: str, fields: Sequence[str]
-              ) -> dict[tuple[Any, ...], list[dict[str, str]]]:
-    found: dict[tuple[Any, ...], list[dict[str, str]]] = {}
+              ) -> dict[tuple[Any, ...], list[RunRow]]:
+    found: dict[tuple[Any, ...], list[RunRow]] = {}
     for r in rows:
-        if r["set"] == set_name and r["strategy"] == strategy:
-            found.setdefault(tuple(scalar(r[f]) for f in fields), []).append(r)
+        if r.set == set_name and r.strategy == strategy:
+            found.setdefault(tuple(r.point[f] for f in fields), []).append(r)
     return found
 
 
@@ -416,8 +425,8 @@ Comparison = tuple[Result, Point, tuple[float, float, float, int] | None]
 def antagonist_comparisons(found: Sequence[Result], rows: Rows) -> list[Comparison]:
     """Each point of the antagonist's parameters against ``no-antagonists``, paired."""
     baselines = {scene: iterations_by_run([r for r in rows
-                                           if r["set"] == set_name(scene, BASELINE)
-                                           and r["strategy"] == BASELINE])
+                                           if r.set == set_name(scene, BASELINE)
+                                           and r.strategy == BASELINE])
                  for scene in SCENES}
     return [(r, p, paired(p.runs, baselines[r.scene])) for field in ANTAGONIST_FIELDS
             for r in found if r.study.fields == [field] and baselines[r.scene]
@@ -480,7 +489,7 @@ def _interaction(result: Result) -> list[str]:
     at = {p.values: p for p in result.points}
     low, high = first_values[0], first_values[-1]
 
-    def change(b: Any) -> dict[tuple[str, str], float]:
+    def change(b: Any) -> dict[RunKey, float]:
         if (low, b) not in at or (high, b) not in at:
             return {}
         a, c = at[(high, b)].runs, at[(low, b)].runs
@@ -566,8 +575,8 @@ def caveats(found: Sequence[Result], rows: Rows) -> list[str]:
     runs = sorted({p.group["runs"] for r in found for p in r.points})
     tests = sum(len(r.points) - 1 + (len(r.study.axes) == 2) for r in found) + \
         len(antagonist_comparisons(found, rows))
-    missed = [r for r in rows if r["captured"] != "True"]
-    limits = sorted({int(r["iterations"]) for r in missed})
+    missed = [r for r in rows if not r.captured]
+    limits = sorted({r.iterations for r in missed})
     return [
         "- Each parameter was swept with the others at their defaults; the two pairs are "
         "the only interactions measured. Values outside the ranges swept are not covered.",
