@@ -13,6 +13,8 @@ from __future__ import annotations
 import dataclasses
 import fcntl
 import os
+import signal
+import subprocess
 import tempfile
 import time
 from collections.abc import Callable, Iterator
@@ -133,6 +135,27 @@ def spin_until(
             return predicate()
         executor.spin_once(timeout_sec=min(SPIN_STEP_SEC, remaining))
     return True
+
+
+#: How long a demo may take to stop its processes after SIGINT (run_demo.sh escalates to
+#: SIGTERM and SIGKILL 5 s apart, the recorder last) before a test kills it.
+DEMO_STOP_SEC = 60.0
+
+
+def stop_demo(demo: subprocess.Popen) -> None:
+    """Stop a ``run_demo.sh`` still running at the end of a test, its processes with it.
+
+    SIGINT first, so that the launcher stops every process it started (a SIGKILL would leave
+    them running without it), then SIGKILL if it has not ended in :data:`DEMO_STOP_SEC`.
+    """
+    if demo.poll() is not None:
+        return
+    demo.send_signal(signal.SIGINT)
+    try:
+        demo.wait(timeout=DEMO_STOP_SEC)
+    except subprocess.TimeoutExpired:
+        demo.kill()
+        demo.wait()
 
 
 def two_prey_config(path: Path, scene: int, strategy: str = "paper") -> Path:

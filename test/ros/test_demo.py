@@ -16,7 +16,7 @@ import pytest
 import yaml
 from PIL import Image
 
-from ros_testing import reserved_domain_id, two_prey_config
+from ros_testing import reserved_domain_id, stop_demo, two_prey_config
 from wolfhunt_ros import launcher
 from wolfhunt_ros.bag import bag_counts, trace_from_bag
 from wolfhunt_ros.core.config import default_scenario_path, load_scenario, with_hunt_overrides
@@ -225,8 +225,7 @@ def endless_demo(tmp_path: Path, config: Path) -> Iterator[tuple[subprocess.Pope
             wait_for_log(out / "logs" / "world.log", "/bag is ready")
             yield demo, out
         finally:
-            if demo.poll() is None:
-                demo.kill()
+            stop_demo(demo)
 
 
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])

@@ -19,7 +19,7 @@ from pathlib import Path
 
 import pytest
 
-from ros_testing import reserved_domain_id
+from ros_testing import reserved_domain_id, stop_demo
 from wolfhunt_ros.bag import read_bag
 from wolfhunt_ros.core.config import default_scenario_path
 from wolfhunt_ros.launcher import RECORDER, RESPAWN_LIMIT, ExitPolicy
@@ -98,8 +98,7 @@ def hunt_with_a_kill(tmp_path: Path, victim: str, policy: str,
                 demo.send_signal(signal.SIGINT)
             output, _ = demo.communicate(timeout=WAIT_SEC)
         finally:
-            if demo.poll() is None:
-                demo.kill()
+            stop_demo(demo)
     assert processes_mentioning(str(tmp_path)) == []
     return demo.returncode, output, out, returned
 

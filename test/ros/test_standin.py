@@ -14,7 +14,7 @@ import subprocess
 import sys
 from pathlib import Path
 
-from ros_testing import ISOLATION_ENV, reserved_domain_id
+from ros_testing import ISOLATION_ENV, reserved_domain_id, stop_demo
 from wolfhunt_ros.core.config import default_scenario_path
 
 REPO = Path(__file__).resolve().parents[2]
@@ -62,9 +62,9 @@ def test_our_brains_capture_in_a_world_written_from_the_readme(tmp_path):
             brains.send_signal(signal.SIGINT)
             brains_output, _ = brains.communicate(timeout=60)
         finally:
-            for proc in (world, brains):
-                if proc.poll() is None:
-                    proc.kill()
+            stop_demo(brains)
+            if world.poll() is None:
+                world.kill()
     assert world.returncode == 0, world_output
     assert brains.returncode == 0, brains_output  # a clean stop
     outcome = json.loads(result.read_text())
