@@ -25,7 +25,7 @@ from pathlib import Path
 from wolfhunt_ros.bag import bag_counts, read_bag
 from wolfhunt_ros.core.config import default_scenario_path
 from wolfhunt_ros.launcher import PIDS_FILE
-from wolfhunt_ros.topics import STEP_TOPIC, robot_topic
+from wolfhunt_ros.topics import STEP, robot_topic
 
 REPO = Path(__file__).resolve().parents[1]
 ENDLESS = "capture: {radius: 0.01}\n"
@@ -95,7 +95,7 @@ def lost_messages(bag: Path) -> dict[str, int]:
     Every step has its barrier, every robot's pose and odometry and its command (a hunter
     answers each step once); every decision step each robot's decision.
     """
-    steps = {m.msg.step: m.msg.decision for m in read_bag(bag, [STEP_TOPIC])}
+    steps = {m.msg.step: m.msg.decision for m in read_bag(bag, [STEP.name])}
     expected = max(steps, default=-1) + 1
     decisions = sum(1 for step in range(expected) if steps.get(step, False))
     counts = bag_counts(bag)

@@ -14,12 +14,12 @@ from pathlib import Path
 from wolfhunt_ros.bag import make_typestore
 from wolfhunt_ros.core.config import default_scenario_path, load_scenario
 from wolfhunt_ros.launcher import VIEW_LAYOUT
-from wolfhunt_ros.topics import MARKERS_TOPIC, ROLES_TOPIC, STATUS_TOPIC
+from wolfhunt_ros.topics import MARKERS, ROLES, STATUS
 
 REPO = Path(__file__).resolve().parents[1]
 LAYOUT = json.loads((REPO / VIEW_LAYOUT).read_text(encoding="utf-8"))
-TYPES = {MARKERS_TOPIC: "visualization_msgs/msg/MarkerArray",
-         ROLES_TOPIC: "wolfhunt_msgs/msg/RoleArray", STATUS_TOPIC: "wolfhunt_msgs/msg/HuntStatus"}
+TYPES = {MARKERS.name: "visualization_msgs/msg/MarkerArray",
+         ROLES.name: "wolfhunt_msgs/msg/RoleArray", STATUS.name: "wolfhunt_msgs/msg/HuntStatus"}
 #: ``/topic.field[:]{name=="value"}.field.@modifier``, as the viewers parse it.
 #: rosbags' kinds of field (``Nodetype``): a message, an array, a sequence.
 MESSAGE, ARRAY, SEQUENCE = 2, 3, 4

@@ -23,7 +23,7 @@ from wolfhunt_ros.core.config import default_scenario_path, load_scenario, with_
 from wolfhunt_ros.core.engine import run
 from wolfhunt_ros.core.io import read_jsonl
 from wolfhunt_ros.core.strategy import STRATEGIES
-from wolfhunt_ros.topics import STEP_TOPIC
+from wolfhunt_ros.topics import STEP
 
 REPO = Path(__file__).resolve().parents[2]
 DEMO = REPO / "scripts" / "run_demo.sh"
@@ -241,7 +241,7 @@ def test_interrupted_demo_stops_everything_and_marks_results_incomplete(tmp_path
     assert summary["complete"] is False
     assert "marked incomplete" in output
     # the recorder was stopped cleanly: its bag is closed (an unclosed one cannot be read)
-    assert STEP_TOPIC in bag_counts(out / "bag")
+    assert STEP.name in bag_counts(out / "bag")
 
 
 def test_demo_refuses_a_run_folder_that_holds_a_run(tmp_path):

@@ -25,13 +25,13 @@ from wolfhunt_ros.core.config import default_scenario_path
 from wolfhunt_ros.launcher import DEFAULT_ENV, Supervisor
 from wolfhunt_ros.ros_common import CLOCK_QOS, COMMAND_QOS, LATCHED_QOS, STREAM_QOS
 from wolfhunt_ros.topics import (
-    CLOCK_TOPIC,
-    MARKERS_TOPIC,
-    RECORDER_READY_TOPIC,
-    ROLES_TOPIC,
-    SCENARIO_TOPIC,
-    STATUS_TOPIC,
-    STEP_TOPIC,
+    CLOCK,
+    MARKERS,
+    RECORDER_READY,
+    ROLES,
+    SCENARIO,
+    STATUS,
+    STEP,
     brain_params,
     hunter_remaps,
     robot_topic,
@@ -52,8 +52,8 @@ class Watcher:
         self.roles: list[RoleArray] = []
         self.answers: dict[int, dict[str, int]] = {}  # iteration -> robot -> its role
         self.cmd_vel: dict[str, list[Twist]] = {r: [] for r in ROBOTS}
-        subs = [node.create_subscription(Step, STEP_TOPIC, self.steps.append, STREAM_QOS),
-                node.create_subscription(RoleArray, ROLES_TOPIC, self.roles.append,
+        subs = [node.create_subscription(Step, STEP.name, self.steps.append, STREAM_QOS),
+                node.create_subscription(RoleArray, ROLES.name, self.roles.append,
                                          LATCHED_QOS)]
         for r in ROBOTS:
             subs.append(node.create_subscription(HunterDecision, robot_topic(r, "decision"),
@@ -65,10 +65,10 @@ class Watcher:
         for topic, msg_type, qos in [
                 *((robot_topic(r, leaf), t, STREAM_QOS) for r in (*ROBOTS, "target")
                   for leaf, t in (("pose", Pose), ("odom", Odometry))),
-                (CLOCK_TOPIC, Clock, CLOCK_QOS), (STATUS_TOPIC, HuntStatus, LATCHED_QOS),
-                (MARKERS_TOPIC, MarkerArray, STREAM_QOS), (SCENARIO_TOPIC, String, LATCHED_QOS)]:
+                (CLOCK.name, Clock, CLOCK_QOS), (STATUS.name, HuntStatus, LATCHED_QOS),
+                (MARKERS.name, MarkerArray, STREAM_QOS), (SCENARIO.name, String, LATCHED_QOS)]:
             subs.append(node.create_subscription(msg_type, topic, lambda msg: None, qos))
-        ready = node.create_publisher(String, RECORDER_READY_TOPIC, LATCHED_QOS)
+        ready = node.create_publisher(String, RECORDER_READY.name, LATCHED_QOS)
 
         def announce() -> None:
             if all(sub.get_publisher_count() > 0 for sub in subs):

@@ -29,12 +29,11 @@ from wolfhunt_ros.graph import build_graph
 from wolfhunt_ros.nodes.hunter import HunterNode
 from wolfhunt_ros.ros_common import COMMAND_QOS, STREAM_QOS
 from wolfhunt_ros.topics import (
-    ODOM,
-    ROBOT_ODOM_PATTERN,
-    STEP_TOPIC,
+    PREY_ODOM,
+    ROBOT_ODOM,
+    STEP,
     brain_params,
     hunter_remaps,
-    prey_topic,
     robot_topic,
 )
 
@@ -174,10 +173,10 @@ def test_a_hunter_rejects_bad_poses_and_answers_the_next_good_step(ros_context, 
         Parameter(name, value=value) for name, value in params.items()],
         cli_args=["--ros-args", "-r", *hunter_remaps(lockstep=True)])
     world = ros_node("fake_world")
-    odom = [world.create_publisher(Odometry, ROBOT_ODOM_PATTERN.format(robot=n), STREAM_QOS)
+    odom = [world.create_publisher(Odometry, ROBOT_ODOM.of(n), STREAM_QOS)
             for n in NAMES]
-    target = world.create_publisher(Odometry, prey_topic(0, ODOM), STREAM_QOS)
-    barrier = world.create_publisher(Step, STEP_TOPIC, STREAM_QOS)
+    target = world.create_publisher(Odometry, PREY_ODOM.of_prey(0), STREAM_QOS)
+    barrier = world.create_publisher(Step, STEP.name, STREAM_QOS)
     commands: list[Twist] = []
     world.create_subscription(Twist, robot_topic("robot_1", "cmd_vel"), commands.append,
                               COMMAND_QOS)
@@ -220,7 +219,7 @@ def test_the_world_rejects_bad_commands_and_goes_on_without_their_robot(ros_cont
         command.linear.x = math.nan
         pub.publish(command)
 
-    fake.create_subscription(Step, STEP_TOPIC, answer, STREAM_QOS)
+    fake.create_subscription(Step, STEP.name, answer, STREAM_QOS)
     graph.add_to(ros_executor)
     ros_executor.add_node(fake)
     try:

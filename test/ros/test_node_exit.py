@@ -20,7 +20,7 @@ from ros_testing import reserved_domain_id
 from wolfhunt_ros.bag import read_bag
 from wolfhunt_ros.core.config import default_scenario_path
 from wolfhunt_ros.launcher import RECORDER, RESPAWN_LIMIT, ExitPolicy
-from wolfhunt_ros.topics import ROLES_TOPIC
+from wolfhunt_ros.topics import ROLES
 
 REPO = Path(__file__).resolve().parents[2]
 DEMO = REPO / "scripts" / "run_demo.sh"
@@ -90,7 +90,7 @@ def test_a_killed_hunter_is_left_behind_and_the_hunt_ends_normally(tmp_path):
 
 
 def roles(out: Path) -> list:
-    return [m.msg for m in read_bag(out / "bag", [ROLES_TOPIC])]
+    return [m.msg for m in read_bag(out / "bag", [ROLES.name])]
 
 
 def test_a_respawned_hunter_comes_back_and_gets_a_role_again(tmp_path):

@@ -38,7 +38,7 @@ from wolfhunt_ros.nodes.world import WorldNode
 from wolfhunt_ros.plot import scenario_of_bag
 from wolfhunt_ros.record import RecorderNode, _record
 from wolfhunt_ros.ros_common import LATCHED_QOS, STREAM_QOS, StopSignal
-from wolfhunt_ros.topics import RECORDER_READY_TOPIC, SCENARIO_TOPIC, graph_topics
+from wolfhunt_ros.topics import RECORDER_READY, SCENARIO, graph_topics
 
 #: Bounded waits, generous for a loaded 2-core machine.
 WAIT_SEC = 120.0
@@ -79,7 +79,7 @@ def test_a_lockstep_bag_holds_every_message_and_reproduces_the_trace(ros_context
                         world_params={"wait_for_recorder": str(tmp_path / "bag"),
                                       "trace_path": str(tmp_path / "trace.jsonl")})
     published = count_publications(graph.nodes)
-    published[SCENARIO_TOPIC] += 1  # latched, published in the world's constructor
+    published[SCENARIO.name] += 1  # latched, published in the world's constructor
     executor = ros_executor
     graph.add_to(executor)
     executor.add_node(recorder)
@@ -116,7 +116,7 @@ def publish_after_ready(ros_node, ros_executor, recorder: subprocess.Popen, bag:
     node = ros_node("pose_source")
     pub = node.create_publisher(Pose, "/test/pose", STREAM_QOS)
     ready = []
-    node.create_subscription(String, RECORDER_READY_TOPIC, lambda m: ready.append(m.data),
+    node.create_subscription(String, RECORDER_READY.name, lambda m: ready.append(m.data),
                              LATCHED_QOS)
     ros_executor.add_node(node)
     assert spin_until(ros_executor, lambda: str(bag) in ready or recorder.poll() is not None,
@@ -181,7 +181,7 @@ def test_the_world_waits_for_its_own_recorder_only(ros_context, ros_node, ros_ex
     world = WorldNode(context=ros_context,
                       parameter_overrides=[Parameter("wait_for_recorder", value="/runs/a/bag")])
     announcer = ros_node("another_recorder")
-    pub = announcer.create_publisher(String, RECORDER_READY_TOPIC, LATCHED_QOS)
+    pub = announcer.create_publisher(String, RECORDER_READY.name, LATCHED_QOS)
     ros_executor.add_node(world)
     ros_executor.add_node(announcer)
     try:

@@ -17,13 +17,12 @@ from wolfhunt_ros.graph import build_graph
 from wolfhunt_ros.nodes.hunter import HunterNode
 from wolfhunt_ros.ros_common import COMMAND_QOS, DECISION_QOS, LATCHED_QOS, STREAM_QOS
 from wolfhunt_ros.topics import (
-    ODOM,
-    ROBOT_ODOM_PATTERN,
-    ROLES_TOPIC,
-    STEP_TOPIC,
+    PREY_ODOM,
+    ROBOT_ODOM,
+    ROLES,
+    STEP,
     brain_params,
     hunter_remaps,
-    prey_topic,
 )
 
 WAIT_SEC = 120.0
@@ -36,7 +35,7 @@ def test_every_hunter_acts_on_the_roles_of_the_same_iteration(ros_context, ros_n
     probe = ros_node("probe")
     roles: dict[int, RoleArray] = {}
     decisions: list[HunterDecision] = []
-    probe.create_subscription(RoleArray, ROLES_TOPIC, lambda m: roles.__setitem__(
+    probe.create_subscription(RoleArray, ROLES.name, lambda m: roles.__setitem__(
         m.iteration, m), LATCHED_QOS)
     for name in scenario.robot_names:
         probe.create_subscription(HunterDecision, f"/{name}/decision", decisions.append,
@@ -75,10 +74,10 @@ def test_a_hunter_without_roles_holds_its_position(ros_context, ros_node):
     probe.create_subscription(HunterDecision, "/robot_1/decision", decisions.append,
                               STREAM_QOS)
     probe.create_subscription(Twist, "/robot_1/cmd_vel", commands.append, COMMAND_QOS)
-    odom = {name: probe.create_publisher(Odometry, ROBOT_ODOM_PATTERN.format(robot=name),
+    odom = {name: probe.create_publisher(Odometry, ROBOT_ODOM.of(name),
                                          STREAM_QOS) for name in scenario.robot_names}
-    target = probe.create_publisher(Odometry, prey_topic(0, ODOM), STREAM_QOS)
-    barrier = probe.create_publisher(Step, STEP_TOPIC, STREAM_QOS)
+    target = probe.create_publisher(Odometry, PREY_ODOM.of_prey(0), STREAM_QOS)
+    barrier = probe.create_publisher(Step, STEP.name, STREAM_QOS)
     publishers = [*odom.values(), target, barrier]
     executor = SingleThreadedExecutor(context=ros_context)
     try:

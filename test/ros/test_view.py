@@ -39,7 +39,7 @@ from wolfhunt_ros.core.io import read_jsonl
 from wolfhunt_ros.graph import build_graph
 from wolfhunt_ros.markers import scene_markers
 from wolfhunt_ros.ros_common import LATCHED_QOS, STREAM_QOS
-from wolfhunt_ros.topics import MARKERS_TOPIC, SCENARIO_TOPIC
+from wolfhunt_ros.topics import MARKERS, SCENARIO
 from wolfhunt_ros.view import ViewNode
 
 #: Bounded waits, generous for a loaded 2-core machine.
@@ -148,37 +148,37 @@ def test_a_protocol_client_decodes_the_markers_it_subscribed_to(ros_context, ros
                                                                 ros_node):
     markers = paper_markers()
     source = ros_node("marker_source")
-    publisher = source.create_publisher(MarkerArray, MARKERS_TOPIC, STREAM_QOS)
+    publisher = source.create_publisher(MarkerArray, MARKERS.name, STREAM_QOS)
     source.create_timer(0.1, lambda: publisher.publish(markers))
-    latched = source.create_publisher(String, SCENARIO_TOPIC, LATCHED_QOS)
+    latched = source.create_publisher(String, SCENARIO.name, LATCHED_QOS)
     latched.publish(String(data="published once, before anyone watched"))
     ros_executor.add_node(source)
     with served_view(ros_context) as (view, url):
         ros_executor.add_node(view)
-        assert spin_until(ros_executor, lambda: {MARKERS_TOPIC, SCENARIO_TOPIC}
+        assert spin_until(ros_executor, lambda: {MARKERS.name, SCENARIO.name}
                           <= set(view.channels), WAIT_SEC), "the view never found the topics"
         assert view.subscriptions_by_topic == {}  # nobody watches: the view takes nothing
-        wanted = {MARKERS_TOPIC, SCENARIO_TOPIC}
+        wanted = {MARKERS.name, SCENARIO.name}
         with running(ProtocolClient(url, lambda topic: topic in wanted)) as client:
             assert spin_until(ros_executor, lambda: all(client.payloads[t] for t in wanted)
                               or client.error is not None, WAIT_SEC), "no message arrived"
     assert client.error is None, client.error
     assert client.subprotocol in SUBPROTOCOLS
     assert client.server_info is not None and client.server_info["op"] == "serverInfo"
-    channel = next(c for c in client.channels.values() if c["topic"] == MARKERS_TOPIC)
+    channel = next(c for c in client.channels.values() if c["topic"] == MARKERS.name)
     assert channel["schemaName"] == "visualization_msgs/msg/MarkerArray"
     assert channel["schema"].startswith("visualization_msgs/Marker[] markers\n")
     assert "\nMSG: visualization_msgs/Marker\n" in channel["schema"]
-    payload = client.payloads[MARKERS_TOPIC][0]
+    payload = client.payloads[MARKERS.name][0]
     # as published (float32 fields compared as they travel)
     sent = deserialize_message(serialize_message(markers), MarkerArray)
     assert deserialize_message(payload, MarkerArray) == sent
-    decoded = client.decode(MARKERS_TOPIC, payload)
+    decoded = client.decode(MARKERS.name, payload)
     assert [(m.ns, m.id, m.type, m.pose.position.x) for m in decoded.markers] == \
         [(m.ns, m.id, m.type, m.pose.position.x) for m in markers.markers]
     assert decoded.markers[0].header.frame_id == "map"
     # a latched topic's last message reaches a client that subscribes after it was sent
-    assert client.decode(SCENARIO_TOPIC, client.payloads[SCENARIO_TOPIC][0]).data == \
+    assert client.decode(SCENARIO.name, client.payloads[SCENARIO.name][0]).data == \
         "published once, before anyone watched"
 
 
@@ -209,7 +209,7 @@ def test_a_watched_lockstep_hunt_reproduces_the_core_trace(ros_context, tmp_path
     assert client.error is None, client.error
     assert read_jsonl(trace) == run(load_scenario(config), seed).trace
     # it watched: every topic it got decodes with its advertised schema alone
-    assert len(client.payloads[MARKERS_TOPIC]) > 1
+    assert len(client.payloads[MARKERS.name]) > 1
     for topic, payloads in client.payloads.items():
         assert client.decode(topic, payloads[-1]) is not None, topic
 

@@ -42,13 +42,12 @@ from .core.packs import Packs, Reported
 from .core.world import prey_name
 from .core.wsa import Behaviour, Decision, Role
 from .topics import (
-    DECISION,
-    ODOM,
-    SCENARIO_TOPIC,
-    STATUS_TOPIC,
-    STEP_TOPIC,
-    prey_topic,
-    robot_topic,
+    PREY_ODOM,
+    ROBOT_DECISION,
+    ROBOT_ODOM,
+    SCENARIO,
+    STATUS,
+    STEP,
 )
 
 MSGS_PACKAGE = "wolfhunt_msgs"
@@ -413,13 +412,13 @@ def _stamp_ns(msg: Any) -> int:
 
 def _caught(path: str | Path, reader: AnyReader, prey_count: int) -> list[int | None]:
     """The iteration each prey was caught at (``None``: not), from the bag's last status."""
-    statuses = [m.msg for m in bag_messages(reader, [STATUS_TOPIC])]
+    statuses = [m.msg for m in bag_messages(reader, [STATUS.name])]
     if not statuses:
-        raise BagError(f"{path} holds no hunt status on {STATUS_TOPIC}: the prey's captures "
+        raise BagError(f"{path} holds no hunt status on {STATUS.name}: the prey's captures "
                        "are unknown")
     caught = [None if c < 0 else int(c) for c in statuses[-1].prey_capture_iteration]
     if len(caught) != prey_count:
-        raise BagError(f"{path}: the last status on {STATUS_TOPIC} has {len(caught)} prey, "
+        raise BagError(f"{path}: the last status on {STATUS.name} has {len(caught)} prey, "
                        f"the scenario {prey_count}")
     return caught
 
@@ -441,25 +440,25 @@ def trace_from_bag(path: str | Path) -> list[TraceLine]:
 
 def _trace_from_bag(path: str | Path, reader: AnyReader) -> list[TraceLine]:
     """:func:`trace_from_bag` from the bag's open ``reader``."""
-    scenarios = [m.msg.data for m in bag_messages(reader, [SCENARIO_TOPIC])]
+    scenarios = [m.msg.data for m in bag_messages(reader, [SCENARIO.name])]
     if not scenarios:
-        raise BagError(f"{path} holds no scenario on {SCENARIO_TOPIC}")
+        raise BagError(f"{path} holds no scenario on {SCENARIO.name}")
     try:
-        scenario = scenario_from_text(scenarios[0], f"{path}: {SCENARIO_TOPIC}")
+        scenario = scenario_from_text(scenarios[0], f"{path}: {SCENARIO.name}")
     except ConfigError as exc:
         raise BagError(str(exc)) from None
     names, prey_count = scenario.robot_names, len(scenario.target.starts)
     diff_drive = scenario.robot.drive == DIFF_DRIVE
     caught = _caught(path, reader, prey_count) if prey_count > 1 else [None]
     steps: dict[int, tuple[Any, int]] = {}  # stamp (ns) of a decision step -> (it, received)
-    for m in bag_messages(reader, [STEP_TOPIC]):
+    for m in bag_messages(reader, [STEP.name]):
         if m.msg.decision:
             steps.setdefault(_stamp_ns(m.msg), (m.msg, m.timestamp_ns))
     if not steps:
-        raise BagError(f"{path} holds no decision step on {STEP_TOPIC}")
+        raise BagError(f"{path} holds no decision step on {STEP.name}")
     # Only the decision steps' poses: the memory stays a line's worth per iteration.
-    topics = {robot_topic(n, ODOM): n for n in names} | {
-        prey_topic(k, ODOM): prey_name(k) for k in range(prey_count)}
+    topics = {ROBOT_ODOM.of(n): n for n in names} | {
+        PREY_ODOM.of_prey(k): prey_name(k) for k in range(prey_count)}
     poses: dict[tuple[str, int], tuple[float, float]] = {}
     orientations: dict[tuple[str, int], tuple[float, float]] = {}  # yaw (z, w)
     for m in bag_messages(reader, list(topics)):
@@ -472,7 +471,7 @@ def _trace_from_bag(path: str | Path, reader: AnyReader) -> list[TraceLine]:
     newest: dict[int, dict[str, Reported]] = {}  # real time: stamp -> newest before it
     received = sorted((at, stamp) for stamp, (_, at) in steps.items())
     current: dict[str, Reported] = {}
-    for m in bag_messages(reader, [robot_topic(n, DECISION) for n in names]):
+    for m in bag_messages(reader, [ROBOT_DECISION.of(n) for n in names]):
         while received and received[0][0] < m.timestamp_ns:
             newest[received.pop(0)[1]] = dict(current)
         reported = (int(m.msg.prey), Decision(Role(m.msg.role), Behaviour(m.msg.behaviour),

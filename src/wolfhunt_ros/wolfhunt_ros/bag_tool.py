@@ -48,13 +48,13 @@ from .bag import (
 )
 from .cli import EXIT_BAD_INPUT, EXIT_INCOMPLETE
 from .ros_common import (
-    LATCHED_QOS,
     StopSignal,
     flush_publishers,
     message_class,
     spin_while,
+    topic_qos,
 )
-from .topics import RECORDER_READY_TOPIC
+from .topics import RECORDER_READY
 
 #: Queue depth of a played topic whose recorded offer does not say (publishers' depths are
 #: not seen across the graph); a latched topic keeps its newest message only.
@@ -138,7 +138,8 @@ class PlayerNode(Node):
         self.wait_for_recorder = wait_for_recorder
         self.recorder_ready = wait_for_recorder is None
         if wait_for_recorder is not None:
-            self.create_subscription(String, RECORDER_READY_TOPIC, self._on_ready, LATCHED_QOS)
+            self.create_subscription(String, RECORDER_READY.name, self._on_ready,
+                                     topic_qos(RECORDER_READY))
 
     def _on_ready(self, msg: String) -> None:
         if msg.data == self.wait_for_recorder:

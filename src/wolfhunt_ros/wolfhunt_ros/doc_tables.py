@@ -1,7 +1,9 @@
-"""The README's parameter tables, generated from the parameters' own declarations.
+"""The documentation's tables, generated from the code's own declarations.
 
-``python -m wolfhunt_ros.doc_tables`` prints them; a test checks that the README holds
-them as printed, so the documentation cannot drift from the code.
+The parameter tables come from the parameters' declarations, the topic table from the
+graph's topic declarations (:mod:`.topics`, which the nodes create their endpoints from).
+``python -m wolfhunt_ros.doc_tables`` prints them; a test checks that the README and the
+docs pages hold them as printed, so the documentation cannot drift from the code.
 """
 
 from __future__ import annotations
@@ -11,6 +13,7 @@ from .core.schema import Param, params_of
 from .nodes.hunter import HUNTER_PARAMS
 from .nodes.world import WORLD_PARAMS
 from .ros_common import BRAIN_PARAMS, COMMON_PARAMS
+from .topics import GRAPH_TOPICS, GraphTopic
 
 
 def scenario_table() -> str:
@@ -44,7 +47,28 @@ def node_table() -> str:
     return "\n".join(rows)
 
 
+def _topic_row(t: GraphTopic) -> str:
+    name = "`" + t.name.replace("{", "<").replace("}", ">") + "`"
+    if t.examples:
+        name += f" ({t.examples})"
+    kind = "`" + t.msg_type.replace("/msg/", "/") + "`"
+    if t.type_note:
+        kind += f" ({t.type_note})"
+    qos = t.qos.describe() + (f" ({t.qos_note})" if t.qos_note else "")
+    return f"| {name} | {kind} | {qos} | {t.publisher} | {t.subscribers} |"
+
+
+def topic_table() -> str:
+    """Every topic of the graph: name, type, QoS, publisher, subscribers."""
+    rows = ["| topic | type | QoS | publisher | subscribers |",
+            "| --- | --- | --- | --- | --- |"]
+    rows += [_topic_row(t) for t in GRAPH_TOPICS]
+    return "\n".join(rows)
+
+
 if __name__ == "__main__":
     print(scenario_table())
     print()
     print(node_table())
+    print()
+    print(topic_table())

@@ -61,7 +61,7 @@ from .core.config import (
     scenario_to_dict,
 )
 from .core.io import read_jsonl, write_json
-from .topics import TARGET_CMD_TOPIC, brain_params, graph_topics, hunter_remaps
+from .topics import TARGET_CMD_VEL, brain_params, graph_topics, hunter_remaps
 from .view import SERVING
 
 GRACE_SEC = 5.0
@@ -589,7 +589,7 @@ def _start_graph(supervisor: Supervisor, args: argparse.Namespace, scenario: Sce
         supervisor.start(RECORDER, "wolfhunt_ros.record", ["-o", str(out / "bag"), "-a"])
     elif record:
         topics = graph_topics(scenario.robot_names, len(scenario.target.starts))
-        extra = [TARGET_CMD_TOPIC] if teleop else []
+        extra = [TARGET_CMD_VEL.name] if teleop else []
         supervisor.start(RECORDER, "wolfhunt_ros.record",
                          ["-o", str(out / "bag"), *topics, *extra, "--require", *topics])
     if not args.no_world:

@@ -49,7 +49,7 @@ from .core.config import ConfigError, Scenario, load_scenario, scenario_from_tex
 from .core.engine import TraceLine  # noqa: E402
 from .core.io import read_jsonl  # noqa: E402
 from .core.world import check_capture, prey_name  # noqa: E402
-from .topics import SCENARIO_TOPIC  # noqa: E402
+from .topics import SCENARIO  # noqa: E402
 
 #: Every figure is drawn at this size and resolution: 960 x 720 pixels.
 FIGSIZE = (9.6, 7.2)
@@ -382,8 +382,8 @@ def render_all(hunt: Hunt, scenario: Scenario, out: Path, gif: bool = True) -> l
 
 def scenario_of_bag(path: Path) -> Scenario | None:
     """The scenario the world published on ``/wolfhunt/scenario`` into the bag, if any."""
-    for m in read_bag(path, [SCENARIO_TOPIC]):
-        return scenario_from_text(m.msg.data, f"{path}: {SCENARIO_TOPIC}")
+    for m in read_bag(path, [SCENARIO.name]):
+        return scenario_from_text(m.msg.data, f"{path}: {SCENARIO.name}")
     return None
 
 
@@ -395,7 +395,7 @@ def load_input(path: Path, config: str | None) -> tuple[Hunt, Scenario, Path]:
         trace = trace_from_bag(path)
         scenario = load_scenario(config) if config else scenario_of_bag(path)
         if scenario is None:
-            raise ConfigError("--config", f"the bag {path} has no {SCENARIO_TOPIC} message",
+            raise ConfigError("--config", f"the bag {path} has no {SCENARIO.name} message",
                               "the scenario YAML of the recorded run")
     else:
         if not path.is_file():

@@ -45,8 +45,8 @@ from std_msgs.msg import String
 
 from .bag import BagError, BagWriter
 from .raw_topics import RawTopicsNode
-from .ros_common import LATCHED_QOS, StopSignal, spin_while, topic_name_problem
-from .topics import RECORDER_READY_TOPIC
+from .ros_common import StopSignal, spin_while, topic_name_problem, topic_qos
+from .topics import RECORDER_READY
 
 #: Queue depth of every recording subscription: far more than a burst of one step.
 RECORD_DEPTH = 1000
@@ -85,11 +85,12 @@ class RecorderNode(RawTopicsNode):
                  required: Sequence[str] = (), discovery_period: float = 0.1,
                  **kwargs: Any) -> None:
         super().__init__("recorder", topics, RECORD_DEPTH, discovery_period,
-                         ignored=(RECORDER_READY_TOPIC,), **kwargs)
+                         ignored=(RECORDER_READY.name,), **kwargs)
         self.bag = bag
         self.required = {self.resolve_topic_name(t) for t in required}
         self.ready = False
-        self.ready_pub = self.create_publisher(String, RECORDER_READY_TOPIC, LATCHED_QOS)
+        self.ready_pub = self.create_publisher(String, RECORDER_READY.name,
+                                               topic_qos(RECORDER_READY))
         self.discover()
 
     def discover(self) -> None:

@@ -46,7 +46,17 @@ from .core.config import (
 from .core.schema import Bound, Param
 from .core.types import Point
 from .core.world import prey_name
-from .topics import POSE, PREY_POSE_PATTERN, ROBOT_POSE_PATTERN
+from .topics import (
+    COMMANDS,
+    DECISIONS,
+    LATCHED,
+    PREY_POSE,
+    ROBOT_POSE,
+    SENSOR,
+    STREAM,
+    GraphTopic,
+    QosSpec,
+)
 
 #: Longest wait of a finishing node for its last messages to be acknowledged.
 FLUSH_SEC = 2.0
@@ -56,46 +66,30 @@ FLUSH_SEC = 2.0
 #: lockstep step takes less time and CPU than with the SingleThreadedExecutor.
 NodeExecutor = EventsExecutor
 
-# Every message of a lockstep run matters (the bag must hold them all): reliable, with a
-# queue longer than the handful of messages in flight in one step.
-STREAM_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100,
-                        reliability=ReliabilityPolicy.RELIABLE,
-                        durability=DurabilityPolicy.VOLATILE)
-# The hunters' decisions: every one matters, and a subscriber that matches a (restarted)
-# hunter late, a recorder say, still gets the ones it published before the match.
-DECISION_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100,
-                          reliability=ReliabilityPolicy.RELIABLE,
-                          durability=DurabilityPolicy.TRANSIENT_LOCAL)
-# Latched state: a late joiner gets the last message.
-LATCHED_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
-                         reliability=ReliabilityPolicy.RELIABLE,
-                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 
-def roles_qos(prey_count: int) -> QoSProfile:
-    """The roles' QoS: latched, keeping one assignment per pack (one per prey at most).
+def qos_profile(spec: QosSpec, prey_count: int = 1) -> QoSProfile:
+    """The rclpy profile of ``spec`` (the topics' QoS, declared in :mod:`.topics`)."""
+    return QoSProfile(
+        history=HistoryPolicy.KEEP_LAST, depth=spec.depth_for(prey_count),
+        reliability=(ReliabilityPolicy.RELIABLE if spec.reliable
+                     else ReliabilityPolicy.BEST_EFFORT),
+        durability=(DurabilityPolicy.TRANSIENT_LOCAL if spec.transient_local
+                    else DurabilityPolicy.VOLATILE))
 
-    With several prey an iteration's assignment is one ``RoleArray`` per pack: a late
-    joiner must get all of the newest iteration's.
-    """
-    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=prey_count,
-                      reliability=ReliabilityPolicy.RELIABLE,
-                      durability=DurabilityPolicy.TRANSIENT_LOCAL)
+
+def topic_qos(topic: GraphTopic, prey_count: int = 1) -> QoSProfile:
+    """The profile a graph topic is published and subscribed with, in a hunt of that many prey."""
+    return qos_profile(topic.qos, prey_count)
 
 
-# Velocity commands: only the newest matters.
-COMMAND_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
-                         reliability=ReliabilityPolicy.RELIABLE,
-                         durability=DurabilityPolicy.VOLATILE)
-# Poses in real time, from whatever publishes them: best effort accepts reliable and
-# best-effort publishers alike (robots' odometry is often best effort), newest only.
-SENSOR_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
-                        reliability=ReliabilityPolicy.BEST_EFFORT,
-                        durability=DurabilityPolicy.VOLATILE)
-# /clock as ROS's own ClockQoS: best effort, newest only.
-CLOCK_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
-                       reliability=ReliabilityPolicy.BEST_EFFORT,
-                       durability=DurabilityPolicy.VOLATILE)
+#: The profiles of :mod:`.topics`, for endpoints that are not of a declared graph topic.
+STREAM_QOS = qos_profile(STREAM)
+DECISION_QOS = qos_profile(DECISIONS)
+LATCHED_QOS = qos_profile(LATCHED)
+COMMAND_QOS = qos_profile(COMMANDS)
+SENSOR_QOS = qos_profile(SENSOR)
+CLOCK_QOS = SENSOR_QOS
 
 
 def message_class(msgtype: str) -> Any:
@@ -205,10 +199,10 @@ BRAIN_PARAMS = (
     Param("pose", "Message type of the pose topics: pose (geometry_msgs/Pose), "
           "pose_stamped (geometry_msgs/PoseStamped) or odometry (nav_msgs/Odometry); "
           "lockstep needs a stamped one.", choices=tuple(POSE_TYPES), name="pose_type"),
-    Param(ROBOT_POSE_PATTERN, "Pose topic of every robot of the config, {robot} standing "
+    Param(ROBOT_POSE.name, "Pose topic of every robot of the config, {robot} standing "
           "for its name (a hunter reads its own robot's on its relative topic pose "
           "instead).", name="robot_pose_topic"),
-    Param(PREY_POSE_PATTERN, "Pose topic of every prey, {prey} standing for its name "
+    Param(PREY_POSE.name, "Pose topic of every prey, {prey} standing for its name "
           "(target, target_2, ... in the order of the config's target.start); a topic "
           "without {prey} serves a config of one prey only.", name="target_pose_topic"),
     Param(1.0, "Realtime: seconds without a pose after which it is stale: a hunter "
@@ -320,7 +314,7 @@ def subscribe_poses(node: Node, scenario: Scenario, values: dict[str, Any],
     """
     lockstep, msg_type = brain_settings(values, len(scenario.target.starts))
     pose_type = values["pose_type"]
-    qos = STREAM_QOS if lockstep else SENSOR_QOS
+    qos = topic_qos(ROBOT_POSE) if lockstep else SENSOR_QOS
     period = scenario.control_period
 
     def subscribe(who: str, topic: str) -> None:
@@ -341,7 +335,7 @@ def subscribe_poses(node: Node, scenario: Scenario, values: dict[str, Any],
         node.create_subscription(msg_type, topic, callback, qos, raw=True)
 
     for name in scenario.robot_names:
-        subscribe(name, POSE if name == own else
+        subscribe(name, ROBOT_POSE.leaf if name == own else
                   values["robot_pose_topic"].replace("{robot}", name))
     for k in range(len(scenario.target.starts)):
         subscribe(prey_name(k), values["target_pose_topic"].replace("{prey}", prey_name(k)))

@@ -40,16 +40,14 @@ from ..core.wsa import convergence_distance
 from ..ros_common import (
     BRAIN_PARAMS,
     COMMON_PARAMS,
-    LATCHED_QOS,
-    STREAM_QOS,
     InputGuard,
     declare_parameters,
-    roles_qos,
     run_node,
     scenario_from_params,
     subscribe_poses,
+    topic_qos,
 )
-from ..topics import ROLES_TOPIC, STATUS_TOPIC, STEP_TOPIC
+from ..topics import ROLES, STATUS, STEP
 
 
 class CoordinatorNode(Node):
@@ -74,11 +72,11 @@ class CoordinatorNode(Node):
         self.heard_at: dict[str, float] = {}
         self.hunted = [True] * prey_count  # real time: as the world's status says
         self.iteration = 0  # real time: its own count
-        self.roles_pub = self.create_publisher(RoleArray, ROLES_TOPIC, roles_qos(prey_count))
+        self.roles_pub = self.create_publisher(RoleArray, ROLES.name, topic_qos(ROLES, prey_count))
         subscribe_poses(self, self.scenario, values, self._on_pose, self.guard)
-        self.create_subscription(HuntStatus, STATUS_TOPIC, self._on_status, LATCHED_QOS)
+        self.create_subscription(HuntStatus, STATUS.name, self._on_status, topic_qos(STATUS))
         if self.lockstep:
-            self.create_subscription(Step, STEP_TOPIC, self._on_step, STREAM_QOS)
+            self.create_subscription(Step, STEP.name, self._on_step, topic_qos(STEP))
         else:
             self.create_timer(self.scenario.timing.decision_period, self._on_decision_tick)
         self.get_logger().info(f"coordinator ready ({values['mode']}, poses as "
@@ -97,12 +95,12 @@ class CoordinatorNode(Node):
             self._on_decision_tick()  # the first roles as soon as every pose is known
 
     def _on_step(self, msg: Step) -> None:
-        if self.guard.accepts(STEP_TOPIC, step_problem(msg, self.scenario)):
+        if self.guard.accepts(STEP.name, step_problem(msg, self.scenario)):
             self.inbox.on_step(msg.step, msg.iteration, msg.decision, msg.active, msg.hunted)
             self._assign_ready()
 
     def _on_status(self, msg: HuntStatus) -> None:
-        if not self.guard.accepts(STATUS_TOPIC, status_problem(msg, self.scenario)):
+        if not self.guard.accepts(STATUS.name, status_problem(msg, self.scenario)):
             return
         self.hunted = hunted_of(msg)
         if msg.state != HuntStatus.RUNNING:

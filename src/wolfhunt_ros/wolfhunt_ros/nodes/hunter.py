@@ -60,20 +60,16 @@ from ..core.world import prey_name
 from ..core.wsa import Decision
 from ..ros_common import (
     BRAIN_PARAMS,
-    COMMAND_QOS,
     COMMON_PARAMS,
-    DECISION_QOS,
-    LATCHED_QOS,
-    STREAM_QOS,
     InputGuard,
     ParameterError,
     declare_parameters,
-    roles_qos,
     run_node,
     scenario_from_params,
     subscribe_poses,
+    topic_qos,
 )
-from ..topics import CMD_VEL, DECISION, ROLES_TOPIC, STATUS_TOPIC, STEP_TOPIC
+from ..topics import ROBOT_CMD_VEL, ROBOT_DECISION, ROLES, STATUS, STEP
 
 HUNTER_PARAMS = (
     *COMMON_PARAMS,
@@ -119,13 +115,16 @@ class HunterNode(Node):
         self._moving = False  # whether the last cmd_vel asked for motion
         self.prey_index = 0  # the prey of the robot's pack, at the last decision
         self.decided_at = time.monotonic()  # real time: when the last decision was made
-        self.cmd_vel_pub = self.create_publisher(Twist, CMD_VEL, COMMAND_QOS)
-        self.decision_pub = self.create_publisher(HunterDecision, DECISION, DECISION_QOS)
+        self.cmd_vel_pub = self.create_publisher(Twist, ROBOT_CMD_VEL.leaf,
+                                               topic_qos(ROBOT_CMD_VEL))
+        self.decision_pub = self.create_publisher(HunterDecision, ROBOT_DECISION.leaf,
+                                                topic_qos(ROBOT_DECISION))
         subscribe_poses(self, self.scenario, values, self._on_pose, self.guard, own=robot)
-        self.create_subscription(RoleArray, ROLES_TOPIC, self._on_roles, roles_qos(prey_count))
-        self.create_subscription(HuntStatus, STATUS_TOPIC, self._on_status, LATCHED_QOS)
+        self.create_subscription(RoleArray, ROLES.name, self._on_roles,
+                                 topic_qos(ROLES, prey_count))
+        self.create_subscription(HuntStatus, STATUS.name, self._on_status, topic_qos(STATUS))
         if self.lockstep:
-            self.create_subscription(Step, STEP_TOPIC, self._on_step, STREAM_QOS)
+            self.create_subscription(Step, STEP.name, self._on_step, topic_qos(STEP))
         self.create_timer(0.05, self._on_watchdog)
         self.get_logger().info(f"hunter {robot} ready ({values['mode']}, poses as "
                                f"{values['pose_type']}, seed {self.scenario.seed})")
@@ -144,12 +143,12 @@ class HunterNode(Node):
             self._command_realtime()
 
     def _on_step(self, msg: Step) -> None:
-        if self.guard.accepts(STEP_TOPIC, step_problem(msg, self.scenario)):
+        if self.guard.accepts(STEP.name, step_problem(msg, self.scenario)):
             self.inbox.on_step(msg.step, msg.iteration, msg.decision, msg.active, msg.hunted)
             self._answer_ready(self.inbox.take())
 
     def _on_roles(self, msg: RoleArray) -> None:
-        if not self.guard.accepts(ROLES_TOPIC, roles_problem(msg, self.scenario)):
+        if not self.guard.accepts(ROLES.name, roles_problem(msg, self.scenario)):
             return
         roles = self.own_roles.on_pack(pack_roles_from_msg(msg))
         if roles is None:  # not this robot's pack, and the iteration's packs are not all in

@@ -85,34 +85,29 @@ from ..core.world import prey_name
 from ..core.wsa import Role
 from ..markers import scene_markers
 from ..ros_common import (
-    CLOCK_QOS,
-    COMMAND_QOS,
     COMMON_PARAMS,
-    DECISION_QOS,
-    LATCHED_QOS,
-    STREAM_QOS,
     InputGuard,
     ParameterError,
     declare_parameters,
-    roles_qos,
     run_node,
     scenario_from_params,
+    topic_qos,
 )
 from ..topics import (
-    CLOCK_TOPIC,
-    CMD_VEL,
-    DECISION,
-    MARKERS_TOPIC,
-    ODOM,
-    POSE,
-    RECORDER_READY_TOPIC,
-    ROLES_TOPIC,
-    SCENARIO_TOPIC,
-    STATUS_TOPIC,
-    STEP_TOPIC,
-    TARGET_CMD_TOPIC,
-    prey_topic,
-    robot_topic,
+    CLOCK,
+    MARKERS,
+    PREY_ODOM,
+    PREY_POSE,
+    RECORDER_READY,
+    ROBOT_CMD_VEL,
+    ROBOT_DECISION,
+    ROBOT_ODOM,
+    ROBOT_POSE,
+    ROLES,
+    SCENARIO,
+    STATUS,
+    STEP,
+    TARGET_CMD_VEL,
 )
 
 WORLD_PARAMS = (
@@ -202,34 +197,38 @@ class WorldNode(Node):
         self.late_commands = 0  # realtime: robots' commands missing at a tick
         self.command_ticks = 0  # realtime: commands expected (robots x ticks)
 
-        self.pose_pubs = [self.create_publisher(Pose, robot_topic(n, POSE), STREAM_QOS)
+        self.pose_pubs = [self.create_publisher(Pose, ROBOT_POSE.of(n), topic_qos(ROBOT_POSE))
                           for n in names]
-        self.odom_pubs = [self.create_publisher(Odometry, robot_topic(n, ODOM), STREAM_QOS)
-                          for n in names]
-        self.prey_pose_pubs = [self.create_publisher(Pose, prey_topic(k, POSE), STREAM_QOS)
+        self.odom_pubs = [self.create_publisher(Odometry, ROBOT_ODOM.of(n),
+                                                topic_qos(ROBOT_ODOM)) for n in names]
+        self.prey_pose_pubs = [self.create_publisher(Pose, PREY_POSE.of_prey(k),
+                                                     topic_qos(PREY_POSE))
                                for k in range(prey_count)]
-        self.prey_odom_pubs = [self.create_publisher(Odometry, prey_topic(k, ODOM),
-                                                     STREAM_QOS) for k in range(prey_count)]
-        self.clock_pub = self.create_publisher(Clock, CLOCK_TOPIC, CLOCK_QOS)
-        self.step_pub = self.create_publisher(Step, STEP_TOPIC, STREAM_QOS)
-        self.status_pub = self.create_publisher(HuntStatus, STATUS_TOPIC, LATCHED_QOS)
-        self.marker_pub = self.create_publisher(MarkerArray, MARKERS_TOPIC, STREAM_QOS)
-        self.scenario_pub = self.create_publisher(String, SCENARIO_TOPIC, LATCHED_QOS)
+        self.prey_odom_pubs = [self.create_publisher(Odometry, PREY_ODOM.of_prey(k),
+                                                     topic_qos(PREY_ODOM))
+                               for k in range(prey_count)]
+        self.clock_pub = self.create_publisher(Clock, CLOCK.name, topic_qos(CLOCK))
+        self.step_pub = self.create_publisher(Step, STEP.name, topic_qos(STEP))
+        self.status_pub = self.create_publisher(HuntStatus, STATUS.name, topic_qos(STATUS))
+        self.marker_pub = self.create_publisher(MarkerArray, MARKERS.name, topic_qos(MARKERS))
+        self.scenario_pub = self.create_publisher(String, SCENARIO.name, topic_qos(SCENARIO))
         self.scenario_pub.publish(String(data=yaml.safe_dump(
             scenario_to_dict(self.scenario), sort_keys=False)))
         self.recorder_ready = not self.values["wait_for_recorder"]
         if not self.recorder_ready:
-            self.create_subscription(String, RECORDER_READY_TOPIC, self._on_recorder_ready,
-                                     LATCHED_QOS)
+            self.create_subscription(String, RECORDER_READY.name, self._on_recorder_ready,
+                                     topic_qos(RECORDER_READY))
         for name in names:
-            self.create_subscription(Twist, robot_topic(name, CMD_VEL),
-                                     functools.partial(self._on_cmd_vel, name), COMMAND_QOS)
-            self.create_subscription(HunterDecision, robot_topic(name, DECISION),
-                                     self._on_decision, DECISION_QOS)
-        self.create_subscription(RoleArray, ROLES_TOPIC, self._on_roles, roles_qos(prey_count))
+            self.create_subscription(Twist, ROBOT_CMD_VEL.of(name),
+                                     functools.partial(self._on_cmd_vel, name),
+                                     topic_qos(ROBOT_CMD_VEL))
+            self.create_subscription(HunterDecision, ROBOT_DECISION.of(name),
+                                     self._on_decision, topic_qos(ROBOT_DECISION))
+        self.create_subscription(RoleArray, ROLES.name, self._on_roles,
+                                 topic_qos(ROLES, prey_count))
         if self.teleop:
-            self.create_subscription(Twist, TARGET_CMD_TOPIC, self._on_target_cmd,
-                                     COMMAND_QOS)
+            self.create_subscription(Twist, TARGET_CMD_VEL.name, self._on_target_cmd,
+                                     topic_qos(TARGET_CMD_VEL))
         self.create_timer(0.02, self._on_watchdog)
         self.ticks = TickSchedule(self.scenario.control_period, time.monotonic)
         self._stop_ticks = threading.Event()
@@ -247,7 +246,7 @@ class WorldNode(Node):
 
     @_locked
     def _on_cmd_vel(self, name: str, msg: Twist) -> None:
-        if not self.guard.accepts(robot_topic(name, CMD_VEL), twist_problem("cmd_vel", msg)):
+        if not self.guard.accepts(ROBOT_CMD_VEL.of(name), twist_problem("cmd_vel", msg)):
             return
         # The command a robot of the scenario's drive takes from the Twist.
         command = command_from_twist(self.scenario.robot.drive, *twist_fields_of(msg))
@@ -258,7 +257,7 @@ class WorldNode(Node):
 
     @_locked
     def _on_decision(self, msg: HunterDecision) -> None:
-        if not self.guard.accepts(robot_topic(msg.robot, DECISION),
+        if not self.guard.accepts(ROBOT_DECISION.of(msg.robot),
                                   decision_problem(msg, self.scenario)):
             return
         decision = decision_from_msg(msg)  # its prey and decision
@@ -273,7 +272,7 @@ class WorldNode(Node):
 
     @_locked
     def _on_roles(self, msg: RoleArray) -> None:
-        if self.guard.accepts(ROLES_TOPIC, roles_problem(msg, self.scenario)):
+        if self.guard.accepts(ROLES.name, roles_problem(msg, self.scenario)):
             pack = pack_roles_from_msg(msg)
             if pack.iteration != self.rings_iteration:  # a new assignment: its rings only
                 self.rings, self.rings_iteration = {}, pack.iteration
@@ -289,7 +288,7 @@ class WorldNode(Node):
 
     @_locked
     def _on_target_cmd(self, msg: Twist) -> None:
-        if not self.guard.accepts(TARGET_CMD_TOPIC, twist_problem("cmd_vel", msg)):
+        if not self.guard.accepts(TARGET_CMD_VEL.name, twist_problem("cmd_vel", msg)):
             return
         vx, vy, _ = twist_fields_of(msg)
         self.target_cmd = (vx, vy, time.monotonic())
@@ -297,12 +296,12 @@ class WorldNode(Node):
     # -- pacing -------------------------------------------------------------------------
 
     def _hunters_present(self) -> int:
-        return sum(self.count_publishers(robot_topic(n, CMD_VEL)) > 0
+        return sum(self.count_publishers(ROBOT_CMD_VEL.of(n)) > 0
                    for n in self.scenario.robot_names)
 
     def _peers_present(self) -> bool:
         names = self.scenario.robot_names
-        if self._hunters_present() < len(names) or self.count_publishers(ROLES_TOPIC) == 0:
+        if self._hunters_present() < len(names) or self.count_publishers(ROLES.name) == 0:
             return False
         # The recorder says it hears every topic; the world's side of each match must be
         # there too (every world topic has the recorder among its subscribers).
