@@ -18,7 +18,7 @@ from pathlib import Path
 from typing import Any
 
 #: Issue 14's reference: the lockstep step with 4 hunter processes before the graph moved
-#: to the standard topics (README, "Measured", 2026-12-12).
+#: to the standard topics (docs/performance.md, "Measured", 2026-12-12).
 LOCKSTEP_BEFORE_SEC = 3.05e-3
 #: Issue 18's reference: paper hunts per second on one core when it was filed.
 HUNTS_BEFORE = 62.0

@@ -4,8 +4,8 @@
 Each run is a paper-scenario hunt in real time with the prey seed of the run: through
 ``run_demo.sh --realtime`` (our world judges the capture), and through
 ``scripts/standin_world.py`` with ``run_demo.sh --no-world`` (the stand-in, written from
-the README alone, judges it). Prints per world the capture rate (with its 95% Wilson
-interval), the median and p90 capture iteration (seconds, in the stand-in), and the
+the README's topic contract alone, judges it). Prints per world the capture rate (with its
+95% Wilson interval), the median and p90 capture iteration (seconds, in the stand-in), and the
 collisions; writes the runs to ``--out`` (JSON). ``--jobs`` runs that many hunts at once,
 each on its own ROS domain (``--first-domain`` and up). ``--quick``: one run per world.
 

@@ -2,7 +2,7 @@
 """A stand-in world for wolfhunt's hunters, written only against the README's topic contract.
 
 It imports nothing of wolfhunt: plain rclpy, geometry_msgs and the scenario file's YAML
-(the README documents its format). Like any other world a user might have (another
+(docs/parameters.md documents its format). Like any other world a user might have (another
 simulator, real robots), it publishes every robot's pose on ``/<robot>/pose`` and the
 prey's on ``/target/pose`` (``geometry_msgs/Pose``, map frame), and moves each robot by the
 ``geometry_msgs/Twist`` on ``/<robot>/cmd_vel`` (holonomic: ``linear.x``, ``linear.y`` in

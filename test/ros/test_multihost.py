@@ -2,7 +2,7 @@
 
 Each host is a Linux network namespace of the test's own (root is needed, as in CI),
 joined by veth links to a bridge in the world's host; nothing leaves the namespaces. DDS
-discovery is configured as the README says for several machines: no multicast beyond
+discovery is configured as docs/graph.md says for several machines: no multicast beyond
 the host (``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST``) and the other hosts named in
 ``ROS_STATIC_PEERS``. The lockstep hunt across the hosts reproduces ``wolfhunt-sim``'s
 trace bit for bit. The namespaces are removed even when the test fails.

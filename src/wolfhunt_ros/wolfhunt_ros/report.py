@@ -427,7 +427,7 @@ def _comparisons(summary: dict[str, Any], rows: Rows, first: str, second: str) -
 
 
 CAVEATS = (
-    "- The parameters (README, Parameters) were chosen once from reasoning, not tuned "
+    "- The parameters (docs/parameters.md) were chosen once from reasoning, not tuned "
     "against these results, and not for the baselines either; a different choice (e.g. "
     "the leader's motion rule, which the paper does not give) may change the ranking.",
     "- `no-apf` robots drive through obstacles and each other (the simulation does not "
