@@ -193,3 +193,35 @@ def test_antagonist_count_stays_in_bounds(n, lam_fraction, seed_positions, round
         assert low <= count <= high
         assert sum(role is Role.LEADER for role in state.roles.values()) == 1
         assert state.roles[state.leader] is Role.LEADER
+
+
+def test_an_antagonists_virtual_target_is_clipped_onto_the_wall():
+    # docs/method.md, "Readings the code states" (a). The antagonist at (19.5, 10) searches
+    # toward the leader at (19.5, 14): bearing π/2, ψ·Θ'/(2π) = 3, so φ ∈ 1..5 (l1 = l2 = 2),
+    # β = (1, 1). The prey at (20, 10.2); fitness is minus the distance:
+    #   staying, (19.5, 10):                        |(0.5, 0.2)|    = 0.539
+    #   φ = 1, (19.5 + cos 30°, 10 + sin 30°) = (20.366, 10.5): |(0.366, 0.3)| = 0.473 (best)
+    #   φ = 2, (20.0, 10.866): 0.666; φ = 3, (19.5, 11): 0.943; φ = 4, 5: farther.
+    # Eq. 3's best candidate lies 0.366 beyond the wall x = 20; the target is clipped to it.
+    params = WsaParams()
+    position, leader, prey = (19.5, 10.0), (19.5, 14.0), (20.0, 10.2)
+    candidate = search_candidate(position, (1.0, 1.0), 1, 12)
+    assert candidate == pytest.approx((19.5 + math.sqrt(3) / 2, 10.5))
+    assert antagonist_target(position, leader, prey, (1.0, 1.0), params) == candidate
+    d = decide(Role.ANTAGONIST, position, leader, prey, 0, (0.3, 0.7), params, PAPER_WS, 200)
+    assert d.behaviour is Behaviour.SEARCHING
+    assert d.virtual_target == pytest.approx((20.0, 10.5))
+
+
+def test_with_no_whole_count_in_the_bounds_the_roles_take_the_lower_bound_rounded_up():
+    # docs/method.md, "Readings the code states" (b). N = 4, λ = 1.8:
+    # [(N-1)/(λ+1), (N-1)/λ] = [3/2.8, 3/1.8] = [1.071, 1.667] holds no whole number; the
+    # count is ceil(1.071) = 2 (test_antagonist_bounds_paper_case checks the bounds). From
+    # no previous roles (all followers, "a" the leader, nearest the prey at the origin), the
+    # followers nearest the prey become antagonists until there are 2: "b" (distance 2),
+    # then "c" (3); "d" (4) stays a follower.
+    names = ["a", "b", "c", "d"]
+    state = assign_roles(names, [(1, 0), (2, 0), (3, 0), (4, 0)], (0.0, 0.0), None, 1.8)
+    assert state.leader == "a"
+    assert state.roles == {"a": Role.LEADER, "b": Role.ANTAGONIST, "c": Role.ANTAGONIST,
+                           "d": Role.FOLLOWER}
