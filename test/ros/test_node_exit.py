@@ -3,8 +3,9 @@
 Each test starts a lockstep demo that cannot end in capture and SIGKILLs one node's
 process mid-hunt (its pid from the run's ``logs/pids.json``). A test of the node's absence
 lets the hunt run to its iteration limit; a test of its return waits until the node is
-back, lets the hunt go on a few iterations, and interrupts it, so that a slow restart makes
-the test slower, never red. Every wait is bounded.
+back and a probe in the run's domain hears roles decided since (the roles a respawned node
+takes part in), then interrupts the hunt, so that a slow restart makes the test slower,
+never red. Every wait is bounded.
 """
 
 from __future__ import annotations
@@ -18,11 +19,14 @@ from collections.abc import Callable
 from pathlib import Path
 
 import pytest
+import rclpy
+from rclpy.executors import SingleThreadedExecutor
 
-from ros_testing import reserved_domain_id, stop_demo
-from wolfhunt_ros.bag import read_bag
+from ros_testing import SPIN_STEP_SEC, isolated_context, reserved_domain_id, stop_demo
+from wolfhunt_msgs.msg import RoleArray
 from wolfhunt_ros.core.config import default_scenario_path
 from wolfhunt_ros.launcher import RECORDER, RESPAWN_LIMIT, ExitPolicy
+from wolfhunt_ros.ros_common import topic_qos
 from wolfhunt_ros.topics import ROLES
 
 REPO = Path(__file__).resolve().parents[2]
@@ -31,8 +35,6 @@ DEMO = REPO / "scripts" / "run_demo.sh"
 WAIT_SEC = 300
 #: No capture (radius 1 cm); long enough that the kill lands mid-hunt.
 ENDLESS = "capture: {radius: 0.01}\n"
-#: Iterations a hunt goes on once the node it lost is back.
-AFTER_RETURN = 5
 
 
 def processes_mentioning(text: str) -> list[str]:
@@ -63,22 +65,41 @@ def wait_for(condition: Callable[[], bool], demo: subprocess.Popen, deadline: fl
         time.sleep(0.05)
 
 
+def wait_for_roles(domain_id: int, demo: subprocess.Popen, deadline: float,
+                   joined: Callable[[RoleArray], bool], what: str) -> None:
+    """Wait until the coordinator's newest roles satisfy ``joined``, the demo running."""
+    newest: list[RoleArray] = []
+    with isolated_context(domain_id) as context:
+        node = rclpy.create_node("roles_probe", context=context)
+        try:
+            node.create_subscription(RoleArray, ROLES.name, newest.append, topic_qos(ROLES))
+            executor = SingleThreadedExecutor(context=context)
+            executor.add_node(node)
+
+            def heard() -> bool:
+                executor.spin_once(timeout_sec=SPIN_STEP_SEC)
+                return bool(newest) and joined(newest[-1])
+
+            wait_for(heard, demo, deadline, what)
+            executor.shutdown()
+        finally:
+            node.destroy_node()
+
+
 def hunt_with_a_kill(tmp_path: Path, victim: str, policy: str,
-                     back: Callable[[Path], bool] | None = None
-                     ) -> tuple[int, str, Path, int]:
+                     back: Callable[[Path], bool] | None = None) -> tuple[int, str, Path]:
     """Run a demo, SIGKILL ``victim`` once the hunt is past iteration 2; its result.
 
     With ``back`` (the run folder to whether the victim is back), the hunt has no iteration
-    limit: once ``back`` holds it goes on for :data:`AFTER_RETURN` more iterations and is
-    interrupted with SIGINT. Without, it runs to its limit. Returns the exit code, the
-    output, the run folder and the iterations traced when ``back`` held (0 without).
+    limit: once ``back`` holds, the test waits for roles of a later iteration (with the
+    victim among them, if it is a hunter) and interrupts the hunt with SIGINT. Without, it
+    runs to its limit. Returns the exit code, the output and the run folder.
     """
     config = tmp_path / "endless.yaml"
     limit = 100_000 if back else 100
     config.write_text(default_scenario_path().read_text().replace("max_iterations: 200\n", "")
                       + ENDLESS + f"max_iterations: {limit}\n")
     out = tmp_path / "run"
-    returned = 0
     with reserved_domain_id() as domain_id:
         demo = subprocess.Popen(
             [str(DEMO), "--config", str(config), "--out", str(out), "--no-plot",
@@ -93,14 +114,15 @@ def hunt_with_a_kill(tmp_path: Path, victim: str, policy: str,
             if back is not None:
                 wait_for(lambda: back(out), demo, deadline, f"return of {victim}")
                 returned = trace_lines(out)
-                wait_for(lambda: trace_lines(out) >= returned + AFTER_RETURN, demo, deadline,
-                         f"{AFTER_RETURN} iterations after the return of {victim}")
+                wait_for_roles(domain_id, demo, deadline, lambda roles: (
+                    roles.iteration >= returned and (victim == "coordinator" or victim in {
+                        a.robot for a in roles.assignments})), f"roles after {victim} is back")
                 demo.send_signal(signal.SIGINT)
             output, _ = demo.communicate(timeout=WAIT_SEC)
         finally:
             stop_demo(demo)
     assert processes_mentioning(str(tmp_path)) == []
-    return demo.returncode, output, out, returned
+    return demo.returncode, output, out
 
 
 def log_count(out: Path, label: str, text: str) -> int:
@@ -114,7 +136,7 @@ def summary_of(out: Path) -> dict:
 
 
 def test_a_killed_hunter_is_left_behind_and_the_hunt_ends_normally(tmp_path):
-    code, output, out, _ = hunt_with_a_kill(tmp_path, "robot_3", "continue")
+    code, output, out = hunt_with_a_kill(tmp_path, "robot_3", "continue")
     assert code == 0, output
     summary = summary_of(out)
     assert summary["complete"] and summary["iterations"] == 100
@@ -126,34 +148,28 @@ def test_a_killed_hunter_is_left_behind_and_the_hunt_ends_normally(tmp_path):
     assert "the whole run" in output  # the bag still rebuilds the world's trace
 
 
-def roles(out: Path) -> list:
-    return [m.msg for m in read_bag(out / "bag", [ROLES.name])]
-
-
 def test_a_respawned_hunter_comes_back_and_gets_a_role_again(tmp_path):
-    code, output, out, returned = hunt_with_a_kill(
+    # hunt_with_a_kill waits for roles, decided after its return, with robot_3 among them
+    code, output, out = hunt_with_a_kill(
         tmp_path, "robot_3", "respawn",
         back=lambda out: log_count(out, "robot_3", "hunter robot_3 ready") == 2)
     assert code == 1, output  # interrupted once it was back
     assert "robot_3 respawned (pid" in output
     outages = summary_of(out)["outages"]
     assert all(o["to_iteration"] is not None for o in outages), outages
-    last = roles(out)[-1]
-    assert last.iteration >= returned
-    assert "robot_3" in {a.robot for a in last.assignments}
 
 
 def test_a_respawned_coordinator_assigns_roles_again(tmp_path):
-    code, output, out, returned = hunt_with_a_kill(
+    # hunt_with_a_kill waits for roles decided after its return
+    code, output, _ = hunt_with_a_kill(
         tmp_path, "coordinator", "respawn",
         back=lambda out: log_count(out, "coordinator", "coordinator ready") == 2)
     assert code == 1, output  # interrupted once it was back
     assert "coordinator respawned (pid" in output
-    assert roles(out)[-1].iteration >= returned  # roles after its return
 
 
 def test_under_stop_a_killed_hunter_stops_the_run(tmp_path):
-    code, output, out, _ = hunt_with_a_kill(tmp_path, "robot_3", "stop")
+    code, output, out = hunt_with_a_kill(tmp_path, "robot_3", "stop")
     assert code == 1, output
     assert "robot_3 ended before the hunt did (killed by SIGKILL" in output
     assert "--on-node-exit stop: stopping" in output
