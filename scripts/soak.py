@@ -25,7 +25,7 @@ from pathlib import Path
 from wolfhunt_ros.bag import bag_counts, read_bag
 from wolfhunt_ros.core.config import default_scenario_path
 from wolfhunt_ros.launcher import PIDS_FILE
-from wolfhunt_ros.topics import STEP, robot_topic
+from wolfhunt_ros.topics import ROBOT_CMD_VEL, ROBOT_DECISION, ROBOT_ODOM, ROBOT_POSE, STEP
 
 REPO = Path(__file__).resolve().parents[1]
 ENDLESS = "capture: {radius: 0.01}\n"
@@ -101,9 +101,9 @@ def lost_messages(bag: Path) -> dict[str, int]:
     counts = bag_counts(bag)
     lost = {"steps": expected - len(steps)}
     for r in ROBOTS:
-        for leaf, wanted in (("pose", expected), ("odom", expected), ("cmd_vel", expected),
-                             ("decision", decisions)):
-            lost[f"{r} {leaf}"] = max(0, wanted - counts.get(robot_topic(r, leaf), 0))
+        for topic, wanted in ((ROBOT_POSE, expected), (ROBOT_ODOM, expected),
+                              (ROBOT_CMD_VEL, expected), (ROBOT_DECISION, decisions)):
+            lost[f"{r} {topic.leaf}"] = max(0, wanted - counts.get(topic.of(r), 0))
     lost["of steps"] = expected
     return lost
 

@@ -27,14 +27,19 @@ from wolfhunt_ros.ros_common import CLOCK_QOS, COMMAND_QOS, LATCHED_QOS, STREAM_
 from wolfhunt_ros.topics import (
     CLOCK,
     MARKERS,
+    PREY_ODOM,
+    PREY_POSE,
     RECORDER_READY,
+    ROBOT_CMD_VEL,
+    ROBOT_DECISION,
+    ROBOT_ODOM,
+    ROBOT_POSE,
     ROLES,
     SCENARIO,
     STATUS,
     STEP,
     brain_params,
     hunter_remaps,
-    robot_topic,
 )
 
 WAIT_SEC = 120.0
@@ -56,15 +61,17 @@ class Watcher:
                 node.create_subscription(RoleArray, ROLES.name, self.roles.append,
                                          LATCHED_QOS)]
         for r in ROBOTS:
-            subs.append(node.create_subscription(HunterDecision, robot_topic(r, "decision"),
+            subs.append(node.create_subscription(HunterDecision, ROBOT_DECISION.of(r),
                                                  self._decision, STREAM_QOS))
-            subs.append(node.create_subscription(Twist, robot_topic(r, "cmd_vel"),
+            subs.append(node.create_subscription(Twist, ROBOT_CMD_VEL.of(r),
                                                  self.cmd_vel[r].append, COMMAND_QOS))
         # Like a recorder, it hears every topic of the world, and tells the world
         # (wait_for_recorder:=watcher) when it does.
         for topic, msg_type, qos in [
-                *((robot_topic(r, leaf), t, STREAM_QOS) for r in (*ROBOTS, "target")
-                  for leaf, t in (("pose", Pose), ("odom", Odometry))),
+                *((topic.of(r), t, STREAM_QOS) for r in ROBOTS
+                  for topic, t in ((ROBOT_POSE, Pose), (ROBOT_ODOM, Odometry))),
+                (PREY_POSE.of_prey(0), Pose, STREAM_QOS), (PREY_ODOM.of_prey(0), Odometry,
+                                                           STREAM_QOS),
                 (CLOCK.name, Clock, CLOCK_QOS), (STATUS.name, HuntStatus, LATCHED_QOS),
                 (MARKERS.name, MarkerArray, STREAM_QOS), (SCENARIO.name, String, LATCHED_QOS)]:
             subs.append(node.create_subscription(msg_type, topic, lambda msg: None, qos))

@@ -30,11 +30,11 @@ from wolfhunt_ros.nodes.hunter import HunterNode
 from wolfhunt_ros.ros_common import COMMAND_QOS, STREAM_QOS
 from wolfhunt_ros.topics import (
     PREY_ODOM,
+    ROBOT_CMD_VEL,
     ROBOT_ODOM,
     STEP,
     brain_params,
     hunter_remaps,
-    robot_topic,
 )
 
 WAIT_SEC = 120.0
@@ -178,7 +178,7 @@ def test_a_hunter_rejects_bad_poses_and_answers_the_next_good_step(ros_context, 
     target = world.create_publisher(Odometry, PREY_ODOM.of_prey(0), STREAM_QOS)
     barrier = world.create_publisher(Step, STEP.name, STREAM_QOS)
     commands: list[Twist] = []
-    world.create_subscription(Twist, robot_topic("robot_1", "cmd_vel"), commands.append,
+    world.create_subscription(Twist, ROBOT_CMD_VEL.of("robot_1"), commands.append,
                               COMMAND_QOS)
     ros_executor.add_node(hunter)
     ros_executor.add_node(world)
@@ -212,7 +212,7 @@ def test_the_world_rejects_bad_commands_and_goes_on_without_their_robot(ros_cont
     graph = build_graph(ros_context, config, seed=4, robots=["robot_2", "robot_3", "robot_4"],
                         world_params={"hunter_timeout": 0.3, "max_iterations": 4})
     fake = ros_node("fake_robot_1")
-    pub = fake.create_publisher(Twist, robot_topic("robot_1", "cmd_vel"), COMMAND_QOS)
+    pub = fake.create_publisher(Twist, ROBOT_CMD_VEL.of("robot_1"), COMMAND_QOS)
 
     def answer(msg: Step) -> None:
         command = Twist()
@@ -228,7 +228,7 @@ def test_the_world_rejects_bad_commands_and_goes_on_without_their_robot(ros_cont
     finally:
         graph.destroy()
     world = graph.world
-    assert world.guard.rejected[robot_topic("robot_1", "cmd_vel")] >= 1
+    assert world.guard.rejected[ROBOT_CMD_VEL.of("robot_1")] >= 1
     assert world.pacer.active["robot_1"] is False
     hunt = world.hunt
     assert hunt.world.iteration == 4 or hunt.capture.captured

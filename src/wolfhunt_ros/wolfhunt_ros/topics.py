@@ -157,11 +157,6 @@ GRAPH_TOPICS = (ROBOT_POSE, PREY_POSE, ROBOT_ODOM, PREY_ODOM, STEP, ROBOT_CMD_VE
                 RECORDER_READY, CLOCK)
 
 
-def robot_topic(robot: str, leaf: str) -> str:
-    """``/<robot>/<leaf>``, e.g. ``/robot_1/pose``."""
-    return f"/{robot}/{leaf}"
-
-
 def graph_topics(robots: tuple[str, ...] | list[str], prey_count: int) -> list[str]:
     """Every topic a hunt's graph publishes on, for the robots ``robots`` and the prey."""
     per_robot = [t.of(r) for r in robots
