@@ -2,13 +2,14 @@
 # Run every benchmark, then say which of the issues' targets are met: the headless core
 # (bench_core.py), the node graph (bench_graph.py: round-trip floor, lockstep, real time at
 # 20 Hz), the demo's profile (bench_demo.py), our brains in our world and in a stand-in world
-# (bench_worlds.py), the crowd stress (crowd_stress.py), bag play-back (bench_play.py), and
-# the targets (bench_targets.py). Writes each one's JSON into the output folder (default
-# bench/; --out DIR names another). --quick runs every one at small sizes (about two
-# minutes; the test suite runs it, so that a change that breaks a benchmark breaks CI; a
-# figure it prints is never asserted). The full run takes about 25 minutes: run it on an
-# otherwise idle machine. The graph runs in the domain ROS_DOMAIN_ID names (default 0).
-# Sets the workspace up first. Exit 0 when every benchmark ran (met or missed), 1 if one
+# (bench_worlds.py), the crowd stress (crowd_stress.py), bag play-back (bench_play.py), a
+# short soak (soak.py: 2000 lockstep iterations and 60 s in real time; the long one is
+# soak.py's defaults), and the targets (bench_targets.py). Writes each one's JSON into the
+# output folder (default bench/; --out DIR names another). --quick runs every one at small
+# sizes (about two minutes; the test suite runs it, so that a change that breaks a benchmark
+# breaks CI; a figure it prints is never asserted). The full run takes about 25 minutes: run
+# it on an otherwise idle machine. The graph runs in the domain ROS_DOMAIN_ID names (default
+# 0). Sets the workspace up first. Exit 0 when every benchmark ran (met or missed), 1 if one
 # failed, 2 on bad options.
 set -euo pipefail
 
@@ -28,7 +29,7 @@ done
 # shellcheck source=scripts/env.sh
 source "$REPO/scripts/env.sh"
 mkdir -p "$OUT"
-rm -rf "$OUT/play"
+rm -rf "$OUT/play" "$OUT/soak"
 echo "bench.sh: $(date -u '+%Y-%m-%d %H:%M UTC'), load average $(cut -d' ' -f1-3 /proc/loadavg)" \
     "${QUICK[*]:+(quick)}"
 
@@ -51,6 +52,13 @@ run demo python "$REPO/scripts/bench_demo.py" "${QUICK[@]}" --out "$OUT/demo.jso
 run worlds python "$REPO/scripts/bench_worlds.py" "${QUICK[@]}" --out "$OUT/worlds.json"
 run crowd python "$REPO/scripts/crowd_stress.py" "${QUICK[@]}" --out "$OUT/crowd.json"
 run play python "$REPO/scripts/bench_play.py" "${QUICK[@]}" --out "$OUT/play"
+if [[ ${#QUICK[@]} -gt 0 ]]; then
+    run soak python "$REPO/scripts/soak.py" --iterations 30 --realtime-seconds 5 --sample 1 \
+        --out "$OUT/soak"
+else
+    run soak python "$REPO/scripts/soak.py" --iterations 2000 --realtime-seconds 60 \
+        --out "$OUT/soak"
+fi
 echo
 python "$REPO/scripts/bench_targets.py" "$OUT"
 echo "bench.sh: results in $OUT (each benchmark's log lines in NAME.log)"

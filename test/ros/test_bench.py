@@ -27,5 +27,6 @@ def test_every_benchmark_runs_in_its_quick_mode(tmp_path):
     for name in ("core", "graph", "demo", "worlds", "crowd"):
         assert (tmp_path / f"{name}.json").is_file(), name
     assert (tmp_path / "play" / "play.json").is_file()
+    assert (tmp_path / "soak" / "soak.json").is_file()
     verdicts = [line for line in result.stdout.splitlines() if line.startswith("  [")]
     assert len(verdicts) == 10 and not any("not run" in v for v in verdicts), verdicts
