@@ -207,18 +207,28 @@ def test_three_hunters_left_still_capture(tmp_path, ros_context, ros_node, ros_e
 def test_hunters_keep_their_roles_without_the_coordinator_then_follow_new_ones(graph):
     w = graph.watcher
     graph.kill("coordinator")
-    killed_at = w.iteration
-    # The watcher may lag behind the graph, and a last assignment may still be on its way:
-    # once the hunt is well past the kill, no roles come any more.
-    graph.spin(lambda: w.iteration >= killed_at + 3, "the hunt to go on without roles")
-    heard = len(w.roles)
-    graph.spin(lambda: w.iteration >= killed_at + 6, "more iterations without roles")
-    assert len(w.roles) == heard  # nobody assigned roles meanwhile
-    last = w.roles[-1]
+
+    def kept(at_least: int) -> list[dict[str, int]]:
+        """The complete decisions after the newest roles heard and the iteration after.
+
+        None until there are ``at_least`` of them.
+        """
+        newest = max((roles.iteration for roles in w.roles), default=-1)
+        after = [answers for iteration, answers in sorted(w.answers.items())
+                 if iteration > newest + 1 and len(answers) == len(ROBOTS)]
+        return after if len(after) >= at_least else []
+
+    # The watcher may lag behind the graph (by many iterations on a busy machine), so the
+    # waits count the hunters' decisions past the newest roles it has heard, not steps:
+    # without a coordinator, each of those is a hunter's roles_timeout after the last.
+    graph.spin(lambda: kept(3), "decisions of the hunt going on without roles")
+    heard = max(roles.iteration for roles in w.roles)
+    graph.spin(lambda: kept(6), "more decisions without roles")
+    last = max(w.roles, key=lambda roles: roles.iteration)
+    assert last.iteration == heard  # nobody assigned roles meanwhile
     # Each hunter keeps the last roles it had, iteration after iteration.
-    after = [answers for iteration, answers in sorted(w.answers.items())
-             if iteration > last.iteration + 1]
-    assert len(after) >= 3 and all(answers == after[0] for answers in after)
+    after = kept(6)
+    assert all(answers == after[0] for answers in after), after
 
     graph.start("coordinator:restarted")
 
