@@ -9,7 +9,9 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from wolfhunt_ros.core import apf
 from wolfhunt_ros.core.apf import (
+    apf_field,
     apf_velocity,
     attractive_force,
     repulsion_magnitude,
@@ -35,11 +37,11 @@ def test_eq11_attraction_is_minus_xi_times_offset():
 
 def test_eq13_16_repulsion_magnitude_by_hand():
     # K = 2, ρ = 1, d = 0.5: 2·(2 - 1)/0.25 = 8.
-    assert repulsion_magnitude(arr(0.5), 1.0, 2.0).tolist() == [8.0]
+    assert repulsion_magnitude(0.5, 1.0, 2.0) == 8.0
 
 
 def test_repulsion_is_zero_at_and_beyond_the_influence_distance():
-    assert repulsion_magnitude(arr(1.0, 1.5, 30.0), 1.0, 2.0).tolist() == [0.0, 0.0, 0.0]
+    assert [repulsion_magnitude(d, 1.0, 2.0) for d in (1.0, 1.5, 30.0)] == [0.0] * 3
 
 
 def test_obstacle_repulsion_points_away_and_uses_surface_distance():
@@ -97,6 +99,37 @@ def test_each_row_is_computed_as_if_alone(rows):
         alone = apf_velocity(positions[i:i + 1], targets[i:i + 1], np.array([i]), positions,
                              obstacles, scenario.apf, 0.2, 2.0, 0.1)
         assert alone.tobytes() == together[i:i + 1].tobytes()
+
+
+#: Coordinates in a crowded corner, often on a few shared values: sources within reach,
+#: robots on each other and on obstacles' centres.
+near = st.one_of(st.sampled_from([0.0, 1.0, 2.5]), st.floats(min_value=0.0, max_value=5.0))
+
+
+@settings(max_examples=300)
+@given(st.lists(st.tuples(near, near, near, near), min_size=1, max_size=10),
+       st.lists(st.tuples(near, near, st.floats(min_value=0.1, max_value=1.0)), max_size=8))
+def test_the_python_and_the_array_pairs_give_the_same_bits(rows, obstacle_rows):
+    """Few (row, source) pairs are worked in Python floats, many as arrays: same bits."""
+    params = ApfParams(repulsion=1.0, obstacle_influence=1.5, robot_influence=1.0)
+    positions = np.array([r[:2] for r in rows])
+    targets = np.array([r[2:] for r in rows])
+    obstacles = np.array(obstacle_rows, dtype=np.float64).reshape(-1, 3)
+    me = np.arange(len(rows))
+
+    def computed() -> list[bytes]:
+        force, limit = apf_field(positions, targets, me, positions, obstacles, params, 0.2,
+                                 2.0, 0.1)
+        return [force.tobytes(), limit.tobytes(),
+                repulsive_force(positions, me, positions, obstacles, params, 0.2).tobytes(),
+                speed_limit(positions, me, positions, obstacles, 0.2, 2.0, 0.5, 0.1).tobytes()]
+
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setattr(apf, "PYTHON_PAIRS", 10**9)
+        in_python = computed()
+        patch.setattr(apf, "PYTHON_PAIRS", -1)
+        as_arrays = computed()
+    assert in_python == as_arrays
 
 
 def load_scenario_paper():

@@ -6,10 +6,11 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given
+from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from wolfhunt_ros.core.config import Workspace, default_scenario_path, load_scenario
+from wolfhunt_ros.core import world
+from wolfhunt_ros.core.config import Obstacle, Workspace, default_scenario_path, load_scenario
 from wolfhunt_ros.core.geometry import in_obstacle, obstacle_array
 from wolfhunt_ros.core.world import (
     Metrics,
@@ -126,6 +127,32 @@ def test_metrics_count_contact_events_not_steps():
     assert metrics.collisions == 2
     assert metrics.min_robot_separation == pytest.approx(-0.5)
     assert metrics.path_length == [0.0, 4.5]
+
+
+@settings(max_examples=200)
+@given(st.lists(st.lists(st.tuples(st.floats(0.0, 4.0), st.floats(0.0, 4.0)), min_size=3,
+                         max_size=3), min_size=1, max_size=5))
+def test_the_metrics_of_few_and_of_many_pairs_give_the_same_bits(states):
+    """Few pairs are measured in Python floats, many as arrays: the same metrics."""
+    obstacles = obstacle_array([Obstacle((1.0, 1.0), 0.5), Obstacle((3.0, 2.0), 0.3)])
+
+    def measured() -> tuple:
+        metrics = Metrics(["a", "b", "c"], obstacles, 0.3)
+        previous = None
+        for state in states:
+            positions = np.array(state, dtype=np.float64)
+            metrics.observe(positions, previous)
+            previous = positions
+        return (metrics.min_obstacle_clearance, metrics.min_robot_separation,
+                metrics.collisions, metrics.path_length, metrics._in_contact)
+
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setattr(world, "PYTHON_PAIRS", 10**9)
+        in_python = measured()
+        patch.setattr(world, "PYTHON_PAIRS", -1)
+        as_arrays = measured()
+    assert in_python == as_arrays
+    assert in_python[2] > 0 or not in_python[4]  # contacts, when there are, are counted
 
 
 def test_the_wall_rule_is_the_papers_away_from_the_walls():

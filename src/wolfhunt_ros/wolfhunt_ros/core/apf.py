@@ -1,21 +1,31 @@
 """The artificial potential field toward a virtual target (paper section 3.2, eqs. 9-19).
 
-The functions take rows of robots at once (NumPy arrays of shape ``(n, 2)``) and are
-written so that each row's result depends only on that row: element-wise operations over
-a ``(robots, sources)`` array, and sums accumulated one source at a time in a fixed order
-(obstacle 0, 1, ...; robot 0, 1, ...; a running sum, ``np.add.accumulate``), never NumPy
-reductions whose rounding can change with the array's shape (``np.sum`` adds pairwise).
-A hunter process computing its own row therefore gets, bit for bit, the value the headless
-simulator computes for all robots together.
+The functions take rows of robots at once (NumPy arrays of shape ``(n, 2)``) and compute
+each row alone. Each row's sums are accumulated one source at a time in a fixed order
+(obstacle 0, 1, ..., then robot 0, 1, ..., from 0.0), so a hunter process computing its own
+row gets, bit for bit, the value the headless simulator computes for all robots together.
+
+The pairs of rows and sources are worked through in plain Python floats when there are
+few of them (:data:`PYTHON_PAIRS`; a hunt has a handful of robots and obstacles, for which
+a NumPy call costs more than its arithmetic), and as ``(rows, sources)`` arrays when there
+are many. The two give the same bits: element-wise IEEE operations in the same order, and
+running sums (``np.add.accumulate``), never NumPy reductions whose rounding can change
+with the array's shape (``np.sum`` adds pairwise).
 """
 
 from __future__ import annotations
+
+import math
+from collections.abc import Sequence
 
 import numpy as np
 from numpy.typing import NDArray
 
 from .config import ApfParams
 from .types import Array
+
+Rows = Sequence[Sequence[float]]
+"""Rows of floats: ``(x, y)`` positions, or ``(x, y, radius)`` obstacles."""
 
 
 def attractive_force(positions: Array, virtual_targets: Array, attraction: float) -> Array:
@@ -27,13 +37,67 @@ def attractive_force(positions: Array, virtual_targets: Array, attraction: float
     return result
 
 
-def repulsion_magnitude(distance: Array, influence: float, gain: float) -> Array:
+def repulsion_magnitude(distance: float, influence: float, gain: float) -> float:
     """Magnitude of eqs. 15-16/19: ``K_rep (1/d - 1/ρ) / d²`` for ``d < ρ``, else 0.
 
     It is the gradient norm of eqs. 13-14, ``U_rep = ½ K_rep (1/d - 1/ρ)²`` (the comma
     printed in the paper is a minus, the square was lost). ``d`` is clamped to a tiny
     positive value so that contact gives a huge but finite push.
     """
+    if not distance < influence:
+        return 0.0
+    d = distance if distance > 1e-9 else 1e-9
+    return gain * (1.0 / d - 1.0 / influence) / (d * d)
+
+
+def _row_field(x: float, y: float, me: int, robots: Rows, obstacles: Rows,
+               params: ApfParams, robot_radius: float, with_force: bool,
+               ) -> tuple[float, float, float, float]:
+    """One row's repulsion (eqs. 15-16/19, ``(0, 0)`` unless ``with_force``) and clearances.
+
+    The repulsion sums the obstacles' terms, then the other robots' (robot ``me`` is the
+    row itself and is skipped). The direction of a term is ``(q - c)/‖q - c‖``; a robot
+    exactly on an obstacle's centre is pushed along +x, two coincident robots apart along
+    ±x by their index order. The clearances are the smallest positive body-to-surface
+    distance to an obstacle and body-to-body gap to another robot (``inf`` if none: pairs
+    in contact are left out).
+    """
+    fx = fy = 0.0
+    clearance = gap = math.inf
+    gain = params.repulsion
+    obstacle_influence, robot_influence = params.obstacle_influence, params.robot_influence
+    for ox, oy, radius in obstacles:
+        dx, dy = x - ox, y - oy
+        centre = math.sqrt(dx * dx + dy * dy)
+        surface = centre - radius - robot_radius
+        if 0.0 < surface < clearance:
+            clearance = surface
+        distance = centre - (radius + robot_radius)
+        if with_force and distance < obstacle_influence:
+            push = repulsion_magnitude(distance, obstacle_influence, gain)
+            fx += push * (dx / centre if centre > 0.0 else 1.0)
+            fy += push * (dy / centre if centre > 0.0 else 0.0)
+    body = 2.0 * robot_radius
+    for k, (rx, ry) in enumerate(robots):
+        if k == me:
+            continue
+        dx, dy = x - rx, y - ry
+        centre = math.sqrt(dx * dx + dy * dy)
+        between = centre - body
+        if 0.0 < between < gap:
+            gap = between
+        if with_force and between < robot_influence:
+            push = repulsion_magnitude(between, robot_influence, gain)
+            if centre > 0.0:
+                fx += push * (dx / centre)
+                fy += push * (dy / centre)
+            else:
+                fx += push * (1.0 if me > k else -1.0)
+    return fx, fy, clearance, gap
+
+
+def _magnitudes(distance: Array, influence: float, gain: float) -> Array:
+    """:func:`repulsion_magnitude` of each element of ``distance``."""
     d = np.maximum(distance, 1e-9)
     magnitude: Array = np.where(distance < influence,
                                 gain * (1.0 / d - 1.0 / influence) / (d * d), 0.0)
@@ -47,15 +111,11 @@ def _offsets(positions: Array, centres: Array) -> tuple[Array, Array, Array]:
     return dx, dy, np.sqrt(dx * dx + dy * dy)
 
 
-def _repulsion_terms(
-    terms: Array, offsets: tuple[Array, Array, Array], surface_offset: Array,
-    influence: float, gain: float, skip: NDArray[np.int64] | None,
-) -> None:
-    """Write each source's repulsion (eqs. 15-16/19) into ``terms[:, j, :]``, in place."""
+def _terms(terms: Array, offsets: tuple[Array, Array, Array], surface_offset: Array,
+           influence: float, gain: float, skip: NDArray[np.int64] | None) -> None:
+    """Write each source's repulsion into ``terms[:, j, :]`` (:func:`_row_field`'s rule)."""
     dx, dy, centre_distance = offsets
-    magnitude = repulsion_magnitude(centre_distance - surface_offset[None, :], influence, gain)
-    # Direction (q - o)/‖q - o‖. A robot exactly on an obstacle's centre is pushed
-    # along +x; two coincident robots apart along ±x, by their index order.
+    magnitude = _magnitudes(centre_distance - surface_offset[None, :], influence, gain)
     fallback: float | Array = 1.0
     if skip is not None:
         source = np.arange(centre_distance.shape[1])
@@ -67,30 +127,51 @@ def _repulsion_terms(
     terms[:, :, 1] = magnitude * np.where(apart, dy / safe, 0.0)
 
 
-def _repulsion(
-    positions: Array,
-    self_indices: NDArray[np.int64],
-    robot_positions: Array,
-    obstacles: Array,
-    params: ApfParams,
-    robot_radius: float,
-    obstacle_offsets: tuple[Array, Array, Array],
-    robot_offsets: tuple[Array, Array, Array],
-) -> Array:
-    """:func:`repulsive_force` given the robots' offsets from the obstacles and robots."""
+def _nearest_clear(gaps: Array) -> Array:
+    """Per row, the smallest positive gap (``inf`` if none)."""
+    nearest: Array = np.min(np.where(gaps > 0.0, gaps, np.inf), axis=1, initial=np.inf)
+    return nearest
+
+
+def _array_field(positions: Array, self_indices: NDArray[np.int64], robot_positions: Array,
+                 obstacles: Array, params: ApfParams, robot_radius: float,
+                 with_force: bool) -> list[tuple[float, float, float, float]]:
+    """:func:`_row_field` of every row, as ``(rows, sources)`` arrays."""
+    obstacle_offsets = _offsets(positions, obstacles[:, :2])
+    robot_offsets = _offsets(positions, robot_positions)
+    clearance = _nearest_clear(obstacle_offsets[2] - obstacles[None, :, 2] - robot_radius)
+    others = np.arange(robot_positions.shape[0])[None, :] != self_indices[:, None]
+    gap = _nearest_clear(np.where(others, robot_offsets[2] - 2.0 * robot_radius, np.inf))
     n_obstacles = obstacles.shape[0]
     # Column 0 is the zero the sum starts from, then obstacles 0, 1, ..., then robots 0,
     # 1, ...; the running sum along the columns adds them one at a time, in that order.
-    terms = np.empty((positions.shape[0], 1 + n_obstacles + robot_positions.shape[0], 2))
-    terms[:, 0, :] = 0.0
-    _repulsion_terms(terms[:, 1:1 + n_obstacles], obstacle_offsets,
-                     obstacles[:, 2] + robot_radius, params.obstacle_influence,
-                     params.repulsion, None)
-    robot_offset = np.full(robot_positions.shape[0], 2.0 * robot_radius)
-    _repulsion_terms(terms[:, 1 + n_obstacles:], robot_offsets, robot_offset,
-                     params.robot_influence, params.repulsion, self_indices)
-    force: Array = np.add.accumulate(terms, axis=1)[:, -1, :]
-    return force
+    terms = np.zeros((positions.shape[0], 1 + n_obstacles + robot_positions.shape[0], 2))
+    if with_force:
+        _terms(terms[:, 1:1 + n_obstacles], obstacle_offsets, obstacles[:, 2] + robot_radius,
+               params.obstacle_influence, params.repulsion, None)
+        _terms(terms[:, 1 + n_obstacles:], robot_offsets,
+               np.full(robot_positions.shape[0], 2.0 * robot_radius), params.robot_influence,
+               params.repulsion, self_indices)
+    force = np.add.accumulate(terms, axis=1)[:, -1, :]
+    return list(zip(force[:, 0].tolist(), force[:, 1].tolist(), clearance.tolist(),
+                    gap.tolist(), strict=True))
+
+
+PYTHON_PAIRS = 256
+"""Up to this many (row, source) pairs, :func:`_rows` works in plain Python floats."""
+
+
+def _rows(positions: Array, self_indices: NDArray[np.int64], robot_positions: Array,
+          obstacles: Array, params: ApfParams, robot_radius: float, with_force: bool,
+          ) -> list[tuple[float, float, float, float]]:
+    """:func:`_row_field` of every row: in Python for few pairs, else as arrays."""
+    if positions.shape[0] * (obstacles.shape[0] + robot_positions.shape[0]) > PYTHON_PAIRS:
+        return _array_field(positions, self_indices, robot_positions, obstacles, params,
+                            robot_radius, with_force)
+    robots = robot_positions.tolist()
+    sources = obstacles.tolist()
+    return [_row_field(x, y, me, robots, sources, params, robot_radius, with_force)
+            for (x, y), me in zip(positions.tolist(), self_indices.tolist(), strict=True)]
 
 
 def repulsive_force(
@@ -110,35 +191,31 @@ def repulsive_force(
     ``‖q - q_k‖ - 2·robot_radius``. ``obstacles`` has rows ``(x, y, radius)``; the row of
     ``robot_positions`` at ``self_indices[i]`` is robot ``i`` itself and is skipped.
     """
-    return _repulsion(positions, self_indices, robot_positions, obstacles, params,
-                      robot_radius, _offsets(positions, obstacles[:, :2]),
-                      _offsets(positions, robot_positions))
+    rows = _rows(positions, self_indices, robot_positions, obstacles, params, robot_radius,
+                 True)
+    return np.array([row[:2] for row in rows], dtype=np.float64).reshape(len(rows), 2)
+
+
+def _saturated(vx: float, vy: float, max_speed: float) -> tuple[float, float]:
+    speed = math.sqrt(vx * vx + vy * vy)
+    if speed > max_speed:
+        scale = max_speed / speed
+        return vx * scale, vy * scale
+    return vx, vy
 
 
 def saturate(velocity: Array, max_speed: float | Array) -> Array:
     """Velocity saturation: scale each row down to its ``max_speed`` when faster."""
-    speed = np.sqrt(velocity[:, 0] * velocity[:, 0] + velocity[:, 1] * velocity[:, 1])
-    scale = np.where(speed > max_speed, max_speed / np.where(speed > 0.0, speed, 1.0), 1.0)
-    result: Array = velocity * scale[:, None]
-    return result
+    limits = (max_speed.tolist() if isinstance(max_speed, np.ndarray)
+              else [max_speed] * velocity.shape[0])
+    return np.array([_saturated(vx, vy, limit) for (vx, vy), limit
+                     in zip(velocity.tolist(), limits, strict=True)],
+                    dtype=np.float64).reshape(velocity.shape)
 
 
-def _nearest_clear(gaps: Array) -> Array:
-    """Per row, the smallest positive gap (``inf`` if none): pairs in contact are left out."""
-    nearest: Array = np.min(np.where(gaps > 0.0, gaps, np.inf), axis=1, initial=np.inf)
-    return nearest
-
-
-def _speed_limit(obstacle_distance: Array, robot_distance: Array,
-                 self_indices: NDArray[np.int64], obstacles: Array, robot_radius: float,
-                 max_speed: float, fraction: float, dt: float) -> Array:
-    """:func:`speed_limit` given the centre distances to the obstacles and the robots."""
-    clearance = _nearest_clear(obstacle_distance - obstacles[None, :, 2] - robot_radius)
-    others = np.arange(robot_distance.shape[1])[None, :] != self_indices[:, None]
-    gap = _nearest_clear(np.where(others, robot_distance - 2.0 * robot_radius, np.inf))
-    limit: Array = np.minimum(np.minimum(max_speed, fraction * clearance / dt),
-                              0.5 * fraction * gap / dt)
-    return limit
+def _limit(clearance: float, gap: float, max_speed: float, fraction: float,
+           dt: float) -> float:
+    return min(max_speed, fraction * clearance / dt, 0.5 * fraction * gap / dt)
 
 
 def speed_limit(positions: Array, self_indices: NDArray[np.int64], robot_positions: Array,
@@ -160,9 +237,24 @@ def speed_limit(positions: Array, self_indices: NDArray[np.int64], robot_positio
     straight holonomic step, or a unicycle's arc (its chord is shorter than the arc).
     Each row depends only on its own position and the others' (:mod:`apf`'s rule).
     """
-    return _speed_limit(_offsets(positions, obstacles[:, :2])[2],
-                        _offsets(positions, robot_positions)[2], self_indices, obstacles,
-                        robot_radius, max_speed, fraction, dt)
+    rows = _rows(positions, self_indices, robot_positions, obstacles, ApfParams(),
+                 robot_radius, False)
+    return np.array([_limit(c, g, max_speed, fraction, dt) for _, _, c, g in rows],
+                    dtype=np.float64)
+
+
+def _commands(positions: Array, virtual_targets: Array, self_indices: NDArray[np.int64],
+              robot_positions: Array, obstacles: Array, params: ApfParams,
+              robot_radius: float, max_speed: float, dt: float,
+              ) -> list[tuple[float, float, float]]:
+    """Each row's total force ``F_att + F_rep`` (eqs. 11, 19) and its speed limit."""
+    attraction = -params.attraction
+    return [(attraction * (x - tx) + rx, attraction * (y - ty) + ry,
+             _limit(clearance, gap, max_speed, params.clearance_step, dt))
+            for (x, y), (tx, ty), (rx, ry, clearance, gap)
+            in zip(positions.tolist(), virtual_targets.tolist(),
+                   _rows(positions, self_indices, robot_positions, obstacles, params,
+                         robot_radius, True), strict=True)]
 
 
 def apf_field(
@@ -180,14 +272,10 @@ def apf_field(
 
     The limit is :func:`speed_limit` for a control step of ``dt`` seconds.
     """
-    obstacle_offsets = _offsets(positions, obstacles[:, :2])  # shared by force and limit
-    robot_offsets = _offsets(positions, robot_positions)
-    force = attractive_force(positions, virtual_targets, params.attraction)
-    force += _repulsion(positions, self_indices, robot_positions, obstacles, params,
-                        robot_radius, obstacle_offsets, robot_offsets)
-    limit = _speed_limit(obstacle_offsets[2], robot_offsets[2], self_indices, obstacles,
-                         robot_radius, max_speed, params.clearance_step, dt)
-    return force, limit
+    rows = _commands(positions, virtual_targets, self_indices, robot_positions, obstacles,
+                     params, robot_radius, max_speed, dt)
+    return (np.array([(fx, fy) for fx, fy, _ in rows], dtype=np.float64).reshape(-1, 2),
+            np.array([limit for _, _, limit in rows], dtype=np.float64))
 
 
 def apf_velocity(
@@ -207,6 +295,7 @@ def apf_velocity(
     "independent of dynamic constraints of the robot model"); the saturation at ``v_max``
     is tightened near obstacles and other robots by the clearance guard.
     """
-    force, limit = apf_field(positions, virtual_targets, self_indices, robot_positions,
-                             obstacles, params, robot_radius, max_speed, dt)
-    return saturate(force, limit)
+    rows = _commands(positions, virtual_targets, self_indices, robot_positions, obstacles,
+                     params, robot_radius, max_speed, dt)
+    return np.array([_saturated(fx, fy, limit) for fx, fy, limit in rows],
+                    dtype=np.float64).reshape(-1, 2)

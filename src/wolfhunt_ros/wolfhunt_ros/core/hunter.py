@@ -18,7 +18,7 @@ import math
 import numpy as np
 from numpy.typing import NDArray
 
-from .apf import apf_field, attractive_force, saturate
+from .apf import apf_field, apf_velocity, attractive_force, saturate
 from .config import DIFF_DRIVE, Scenario
 from .drive import unicycle_command
 from .encircle import lead_target
@@ -44,7 +44,12 @@ def command_velocity(scenario: Scenario, positions: Array, virtual_targets: Arra
     robot's Twist carries (:func:`~wolfhunt_ros.core.drive.twist_fields`).
     """
     robot = scenario.robot
-    if STRATEGIES[scenario.strategy].repulsion:
+    repulsion = STRATEGIES[scenario.strategy].repulsion
+    if repulsion and robot.drive != DIFF_DRIVE:
+        return apf_velocity(positions, virtual_targets, self_indices, robot_positions,
+                            obstacles, scenario.apf, robot.radius, robot.max_speed,
+                            scenario.control_period)
+    if repulsion:
         force, limit = apf_field(positions, virtual_targets, self_indices, robot_positions,
                                  obstacles, scenario.apf, robot.radius, robot.max_speed,
                                  scenario.control_period)

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .apf import repulsion_magnitude
+from .apf import PYTHON_PAIRS, repulsion_magnitude
 from .config import DIFF_DRIVE, Obstacle, Scenario, Workspace
 from .drive import integrate_unicycle, start_headings, yaw, yaw_quaternions
 from .geometry import in_obstacle, obstacle_array, widest_gap, wrap
@@ -46,10 +46,10 @@ def integrate(positions: Array, velocities: Array, dt: float, workspace: Workspa
               robot_radius: float) -> Array:
     """Holonomic kinematics, ``q ← q + v·dt``, the body kept inside the workspace walls."""
     moved = positions + velocities * dt
-    moved[:, 0] = np.clip(moved[:, 0], workspace.x_min + robot_radius,
-                          workspace.x_max - robot_radius)
-    moved[:, 1] = np.clip(moved[:, 1], workspace.y_min + robot_radius,
-                          workspace.y_max - robot_radius)
+    np.maximum(moved, (workspace.x_min + robot_radius, workspace.y_min + robot_radius),
+               out=moved)
+    np.minimum(moved, (workspace.x_max - robot_radius, workspace.y_max - robot_radius),
+               out=moved)
     return moved
 
 
@@ -69,17 +69,14 @@ def flee_force(position: Point, hunters: Array, robot_radius: float,
     the hunter's body, of the Khatib repulsion of eqs. 15/19 with unit gain,
     ``(1/d - 1/ρ)/d² · (P - q)/‖P - q‖``. A hunter on the prey pushes it along +x.
     """
-    dx = position[0] - hunters[:, 0]
-    dy = position[1] - hunters[:, 1]
-    centre = np.sqrt(dx * dx + dy * dy)
-    magnitude = repulsion_magnitude(centre - robot_radius, flee_distance, 1.0)
-    safe = np.where(centre > 0.0, centre, 1.0)
-    ux = np.where(centre > 0.0, dx / safe, 1.0)
-    uy = np.where(centre > 0.0, dy / safe, 0.0)
     fx = fy = 0.0
-    for m, x, y in zip(magnitude.tolist(), ux.tolist(), uy.tolist(), strict=True):
-        fx += m * x
-        fy += m * y
+    for hx, hy in hunters.tolist():
+        dx, dy = position[0] - hx, position[1] - hy
+        centre = math.sqrt(dx * dx + dy * dy)
+        push = repulsion_magnitude(centre - robot_radius, flee_distance, 1.0)
+        if push:
+            fx += push * (dx / centre if centre > 0.0 else 1.0)
+            fy += push * (dy / centre if centre > 0.0 else 0.0)
     return (fx, fy)
 
 
@@ -371,30 +368,68 @@ class Metrics:
         self.collisions = 0
         self.path_length = [0.0] * len(self.names)
         self._in_contact: set[tuple[str, int, int]] = set()
-        self._pairs = np.triu_indices(len(self.names), k=1)  # each pair of robots once
 
     def observe(self, positions: Array, previous: Array | None = None) -> None:
         """Account for one state (and the step that led to it from ``previous``)."""
+        now = positions.tolist()
         if previous is not None:
-            step = positions - previous
-            for i, length in enumerate(np.sqrt(step[:, 0] ** 2 + step[:, 1] ** 2).tolist()):
-                self.path_length[i] += length
-        contacts: set[tuple[str, int, int]] = set()
-        if self._obstacles.shape[0]:
-            gap = (np.sqrt((positions[:, None, 0] - self._obstacles[None, :, 0]) ** 2
-                           + (positions[:, None, 1] - self._obstacles[None, :, 1]) ** 2)
-                   - self._obstacles[None, :, 2] - self._radius)
-            self.min_obstacle_clearance = min(self.min_obstacle_clearance, float(gap.min()))
-            contacts.update(("obstacle", int(i), int(j)) for i, j in np.argwhere(gap < 0.0))
-        if positions.shape[0] > 1:
-            diff = positions[:, None, :] - positions[None, :, :]
-            pair_gap = (np.sqrt((diff ** 2).sum(axis=2)) - 2.0 * self._radius)[self._pairs]
-            self.min_robot_separation = min(self.min_robot_separation, float(pair_gap.min()))
-            touching = np.flatnonzero(pair_gap < 0.0)
-            contacts.update(("robot", int(self._pairs[0][k]), int(self._pairs[1][k]))
-                            for k in touching)
+            for i, ((x, y), (px, py)) in enumerate(zip(now, previous.tolist(), strict=True)):
+                dx, dy = x - px, y - py
+                self.path_length[i] += math.sqrt(dx * dx + dy * dy)
+        n, m = len(now), self._obstacles.shape[0]
+        # Few pairs in plain Python floats, many as arrays: the same gaps, bit for bit.
+        if n * m + n * (n - 1) // 2 > PYTHON_PAIRS:
+            obstacle_gap, robot_gap, contacts = self._array_gaps(positions)
+        else:
+            obstacle_gap, robot_gap, contacts = self._gaps(now)
+        self.min_obstacle_clearance = min(self.min_obstacle_clearance, obstacle_gap)
+        self.min_robot_separation = min(self.min_robot_separation, robot_gap)
         self.collisions += len(contacts - self._in_contact)
         self._in_contact = contacts
+
+    def _gaps(self, now: list[list[float]]) -> tuple[float, float, set[tuple[str, int, int]]]:
+        """The smallest obstacle clearance and robot gap of a state, and its contacts."""
+        contacts: set[tuple[str, int, int]] = set()
+        radius = self._radius
+        obstacle_gap = robot_gap = math.inf
+        for j, (ox, oy, obstacle_radius) in enumerate(self._obstacles.tolist()):
+            for i, (x, y) in enumerate(now):
+                dx, dy = x - ox, y - oy
+                gap = math.sqrt(dx * dx + dy * dy) - obstacle_radius - radius
+                if gap < obstacle_gap:
+                    obstacle_gap = gap
+                if gap < 0.0:
+                    contacts.add(("obstacle", i, j))
+        body = 2.0 * radius
+        for i, (x, y) in enumerate(now):
+            for k in range(i + 1, len(now)):
+                dx, dy = x - now[k][0], y - now[k][1]
+                gap = math.sqrt(dx * dx + dy * dy) - body
+                if gap < robot_gap:
+                    robot_gap = gap
+                if gap < 0.0:
+                    contacts.add(("robot", i, k))
+        return obstacle_gap, robot_gap, contacts
+
+    def _array_gaps(self, positions: Array) -> tuple[float, float, set[tuple[str, int, int]]]:
+        """:meth:`_gaps` as ``(robots, obstacles)`` and ``(robots, robots)`` arrays."""
+        contacts: set[tuple[str, int, int]] = set()
+        obstacle_gap = robot_gap = math.inf
+        if self._obstacles.shape[0]:
+            dx = positions[:, None, 0] - self._obstacles[None, :, 0]
+            dy = positions[:, None, 1] - self._obstacles[None, :, 1]
+            gap = np.sqrt(dx * dx + dy * dy) - self._obstacles[None, :, 2] - self._radius
+            obstacle_gap = float(gap.min())
+            contacts.update(("obstacle", int(i), int(j)) for i, j in np.argwhere(gap < 0.0))
+        if positions.shape[0] > 1:
+            first, second = np.triu_indices(positions.shape[0], k=1)  # each pair once
+            dx = positions[first, 0] - positions[second, 0]
+            dy = positions[first, 1] - positions[second, 1]
+            pair_gap = np.sqrt(dx * dx + dy * dy) - 2.0 * self._radius
+            robot_gap = float(pair_gap.min())
+            contacts.update(("robot", int(first[k]), int(second[k]))
+                            for k in np.flatnonzero(pair_gap < 0.0))
+        return obstacle_gap, robot_gap, contacts
 
 
 class World:
