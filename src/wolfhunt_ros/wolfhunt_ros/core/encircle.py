@@ -142,8 +142,10 @@ def attraction_travel(distance: float, attraction: float, max_speed: float, dt: 
     (eq. 11's ``ξ·d``, saturated), ``d`` the remaining distance; no repulsion.
     """
     remaining = distance
+    top, pull = max_speed * dt, attraction * dt
     for _ in range(steps):
-        remaining -= min(max_speed * dt, attraction * dt * remaining)
+        step = pull * remaining
+        remaining -= step if step < top else top
     return distance - remaining
 
 
