@@ -50,7 +50,10 @@ stamp_ok() { [[ -z "${WOLFHUNT_SETUP_FORCE:-}" && -f "$STAMPS/$1" && "$(cat "$ST
 stamp_write() { mkdir -p "$STAMPS" && printf '%s\n' "$2" >"$STAMPS/$1"; }
 
 command -v "$PYTHON" >/dev/null 2>&1 || die "$PYTHON not found (set WOLFHUNT_PYTHON to a Python 3.11)"
-[[ "$("$PYTHON" -c 'import sys; print("%d.%d" % sys.version_info[:2])')" == "3.11" ]] \
+# One start of the interpreter for both (a pyenv shim alone takes a tenth of a second).
+{ read -r py_minor; read -r py_version; } \
+    < <("$PYTHON" -S -c 'import sys; print("%d.%d" % sys.version_info[:2]); print(sys.version)')
+[[ "$py_minor" == "3.11" ]] \
     || die "$PYTHON is not Python 3.11 (the ROS 2 Jazzy wheels are cp311)"
 command -v c++ >/dev/null 2>&1 || die "no C++ compiler (c++) found: wolfhunt_msgs needs one"
 
@@ -59,7 +62,6 @@ mkdir -p "$LOGS"
 touch "$BUILD/COLCON_IGNORE"
 
 # ---- 1. venv and pinned dependencies -------------------------------------------------------
-py_version="$("$PYTHON" -c 'import sys; print(sys.version)')"
 deps_hash="$(printf '%s\n%s\n%s\n' "$(hash_files requirements.txt constraints.txt)" \
     "$py_version" "$VENV" | sha256sum | cut -d' ' -f1)"
 if stamp_ok deps "$deps_hash" && [[ -x "$VENV/bin/python" ]]; then
