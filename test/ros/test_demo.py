@@ -23,6 +23,7 @@ from wolfhunt_ros.core.config import default_scenario_path, load_scenario, with_
 from wolfhunt_ros.core.engine import run
 from wolfhunt_ros.core.io import read_jsonl
 from wolfhunt_ros.core.strategy import STRATEGIES
+from wolfhunt_ros.launcher import PIDS_FILE, RECORDER
 from wolfhunt_ros.topics import STEP
 
 REPO = Path(__file__).resolve().parents[2]
@@ -253,10 +254,8 @@ def test_demo_refuses_a_run_folder_that_holds_a_run(tmp_path):
 
 def test_a_recorder_gone_mid_hunt_fails_the_run(tmp_path, config):
     with endless_demo(tmp_path, config) as (demo, out):
-        recorder = [pid for pid, line in processes_mentioning(str(out / "bag"))
-                    if "wolfhunt_ros.record" in line]
-        assert len(recorder) == 1, recorder
-        os.kill(recorder[0], signal.SIGTERM)
+        recorder = json.loads((out / "logs" / PIDS_FILE).read_text())[RECORDER]
+        os.kill(recorder, signal.SIGTERM)
         output, _ = demo.communicate(timeout=RUN_TIMEOUT_SEC)
     assert demo.returncode == 1, output
     assert "recorder ended before the hunt did" in output

@@ -217,18 +217,15 @@ def read_bag(path: str | Path, topics: Iterable[str] | None = None) -> Iterator[
         yield from bag_messages(reader, topics)
 
 
-def bag_topics(path: str | Path) -> dict[str, tuple[str, int]]:
-    """Each topic's type and message count, as the bag's metadata states them."""
-    reader = open_bag(path)
-    try:
-        return {topic: (t.msgtype, t.count) for topic, t in _topic_summaries(reader).items()}
-    finally:
-        reader.close()
-
-
 def bag_counts(path: str | Path) -> dict[str, int]:
     """Messages per topic, as the bag's metadata states them."""
-    return {topic: count for topic, (_, count) in bag_topics(path).items()}
+    with opened_bag(path) as reader:
+        return counts_in(reader)
+
+
+def counts_in(reader: AnyReader) -> dict[str, int]:
+    """Messages per topic of an open bag, as its metadata states them."""
+    return {topic: t.count for topic, t in _topic_summaries(reader).items()}
 
 
 @dataclass(frozen=True)
@@ -436,11 +433,12 @@ def trace_from_bag(path: str | Path) -> list[TraceLine]:
     several prey, the iteration each was caught at comes from the last ``/wolfhunt/status``.
     """
     with opened_bag(path) as reader:
-        return _trace_from_bag(path, reader)
+        return trace_in(reader)
 
 
-def _trace_from_bag(path: str | Path, reader: AnyReader) -> list[TraceLine]:
-    """:func:`trace_from_bag` from the bag's open ``reader``."""
+def trace_in(reader: AnyReader) -> list[TraceLine]:
+    """:func:`trace_from_bag` of an open bag."""
+    path = Path(str(reader.paths[0]))
     scenarios = [m.msg.data for m in bag_messages(reader, [SCENARIO.name])]
     if not scenarios:
         raise BagError(f"{path} holds no scenario on {SCENARIO.name}")

@@ -22,6 +22,7 @@ that cannot serve on its port included).
 from __future__ import annotations
 
 import argparse
+import importlib
 import json
 import multiprocessing
 import os
@@ -32,17 +33,19 @@ import subprocess
 import sys
 import textwrap
 import time
+import traceback
 from collections import Counter
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from datetime import UTC, datetime
+from multiprocessing.connection import Connection
 from pathlib import Path
 from types import FrameType
-from typing import Any
+from typing import Any, NoReturn
 
 import yaml
 
-from .bag import BagError, bag_counts, trace_from_bag
+from .bag import BagError, counts_in, opened_bag, trace_in
 from .cli import (
     EXIT_BAD_INPUT,
     EXIT_INCOMPLETE,
@@ -65,6 +68,8 @@ from .topics import TARGET_CMD_VEL, brain_params, graph_topics, hunter_remaps
 from .view import SERVING
 
 GRACE_SEC = 5.0
+#: How often the launcher looks at its processes: a user waits up to this for each end.
+POLL_SEC = 0.02
 RECORDER = "recorder"
 VIEW = "view"
 #: The layout of the live view, for Foxglove and Lichtblick.
@@ -154,23 +159,34 @@ class Supervisor:
     """The processes of one run, each in its own process group.
 
     Each start rewrites ``logs/pids.json`` with the pid of every process started.
+
+    With ``fork``, a process is forked from this one after its module was imported here,
+    so that the graph's processes share one import of rclpy, NumPy and the nodes' code
+    instead of each paying for its own (about half a second of CPU each, which seven
+    processes on 2 cores wait for at every start). Only a process that has not started ROS
+    itself may fork (the launcher: a fork of a process whose DDS threads run could hang in
+    the child); without ``fork``, each process is a new interpreter (``python -m``).
     """
 
-    def __init__(self, log_dir: Path, env: dict[str, str]) -> None:
+    def __init__(self, log_dir: Path, env: dict[str, str], fork: bool = False) -> None:
         self.log_dir = log_dir
         self.env = env
-        self.procs: dict[str, subprocess.Popen[bytes]] = {}
+        self.fork = fork
+        self.procs: dict[str, subprocess.Popen[bytes] | ForkedProcess] = {}
         self._specs: dict[str, tuple[str, list[str]]] = {}
 
     def start(self, label: str, module: str, args: Sequence[str]) -> None:
         """Start ``python -m module args...``, logging to ``logs/<label>.log``."""
         self._specs[label] = (module, list(args))
-        log = (self.log_dir / f"{label}.log").open("ab")  # a restart's log follows
-        self.procs[label] = subprocess.Popen(
-            [sys.executable, "-m", module, *args],
-            stdin=subprocess.DEVNULL, stdout=log, stderr=subprocess.STDOUT, env=self.env,
-            start_new_session=True)
-        log.close()
+        log_path = self.log_dir / f"{label}.log"  # a restart's log follows
+        if self.fork:
+            self.procs[label] = ForkedProcess.start(module, list(args), log_path, self.env)
+        else:
+            with log_path.open("ab") as log:
+                self.procs[label] = subprocess.Popen(
+                    [sys.executable, "-m", module, *args], stdin=subprocess.DEVNULL,
+                    stdout=log, stderr=subprocess.STDOUT, env=self.env,
+                    start_new_session=True)
         write_json(self.log_dir / PIDS_FILE, {name: p.pid for name, p in self.procs.items()})
 
     def restart(self, label: str) -> int:
@@ -206,10 +222,112 @@ class Supervisor:
                     killed.append(label)
             deadline = time.monotonic() + GRACE_SEC
             while time.monotonic() < deadline and any(p.poll() is None for _, p in running):
-                time.sleep(0.05)
+                time.sleep(POLL_SEC)
         for label in labels:
             self.procs[label].wait()
         return killed
+
+
+class ForkedProcess:
+    """A child forked from this process to run a module as ``python -m`` would.
+
+    It has the part of :class:`subprocess.Popen`'s interface the supervisor and its users
+    need: ``pid``, ``returncode``, ``poll()`` and ``wait()``.
+    """
+
+    def __init__(self, pid: int) -> None:
+        self.pid = pid
+        self.returncode: int | None = None
+
+    @classmethod
+    def start(cls, module: str, args: list[str], log_path: Path, env: dict[str, str]
+              ) -> ForkedProcess:
+        """Import ``module`` here (once), then fork a child that runs its ``main()``.
+
+        The child is what ``Popen([python, -m, module, *args], start_new_session=True)``
+        with stdin from ``/dev/null`` and stdout and stderr appended to ``log_path`` would
+        start, in ``env``.
+        """
+        importlib.import_module(module)
+        _load_type_support()
+        for stream in (sys.stdout, sys.stderr):
+            stream.flush()  # else the child would write the parent's pending output again
+        pid = os.fork()
+        if pid == 0:  # pragma: no cover - the child; its end is os._exit
+            _run_forked(module, args, log_path, env)
+        return cls(pid)
+
+    def poll(self) -> int | None:
+        """The exit code (negative: killed by that signal) once it ended, else ``None``."""
+        if self.returncode is None:
+            pid, status = os.waitpid(self.pid, os.WNOHANG)
+            if pid:
+                self.returncode = os.waitstatus_to_exitcode(status)
+        return self.returncode
+
+    def wait(self, timeout: float | None = None) -> int:
+        """Wait until it ends (at most ``timeout`` s: then :class:`subprocess.TimeoutExpired`)."""
+        deadline = None if timeout is None else time.monotonic() + timeout
+        while (code := self.poll()) is None:
+            if deadline is not None and time.monotonic() > deadline:
+                raise subprocess.TimeoutExpired(f"pid {self.pid}", timeout or 0.0)
+            time.sleep(POLL_SEC)
+        return code
+
+
+def _load_type_support() -> None:
+    """Load the C type support of every ROS message and service type imported so far.
+
+    rclpy loads it when a node first uses a type (a few tens of milliseconds for the first
+    type of a package); loaded here, before a fork, it is loaded once for every child.
+    """
+    from rclpy.type_support import check_for_type_support  # noqa: PLC0415 - fork path only
+
+    for name, module in list(sys.modules.items()):
+        if "._" in name and name.split(".")[-2] in ("msg", "srv"):
+            for value in vars(module).values():
+                if type(value).__name__.startswith("Metaclass_"):
+                    check_for_type_support(value)
+
+
+def _run_forked(module: str, args: list[str], log_path: Path, env: dict[str, str]
+                ) -> NoReturn:  # pragma: no cover - runs in the forked child
+    """The child of :meth:`ForkedProcess.start`: set up as a new process would be, run."""
+    code = 1
+    try:
+        os.setsid()
+        signal.signal(signal.SIGINT, signal.default_int_handler)
+        signal.signal(signal.SIGTERM, signal.SIG_DFL)
+        log = os.open(log_path, os.O_WRONLY | os.O_CREAT | os.O_APPEND, 0o644)
+        null = os.open(os.devnull, os.O_RDONLY)
+        os.dup2(null, 0)
+        os.dup2(log, 1)
+        os.dup2(log, 2)
+        os.closerange(3, resource.getrlimit(resource.RLIMIT_NOFILE)[0])
+        # New streams on the new descriptors: the parent's may be anything (a test's capture).
+        sys.stdin = open(0, closefd=False)  # noqa: SIM115 - the process's own, never closed
+        sys.stdout = open(1, "w", buffering=1, closefd=False)  # noqa: SIM115
+        sys.stderr = open(2, "w", buffering=1, closefd=False)  # noqa: SIM115
+        os.environ.clear()
+        os.environ.update(env)
+        sys.argv = [str(Path(sys.modules[module].__file__ or module)), *args]
+        try:
+            status: object = sys.modules[module].main()
+        except SystemExit as exc:
+            status = exc.code
+        # As the interpreter ends on sys.exit(status): None is 0, a text is printed and 1.
+        if status is not None and not isinstance(status, int):
+            print(status, file=sys.stderr)
+        code = status if isinstance(status, int) else int(status is not None)
+    except BaseException:
+        traceback.print_exc()
+    finally:
+        for stream in (sys.stdout, sys.stderr):
+            try:
+                stream.flush()
+            except (OSError, ValueError):
+                pass
+        os._exit(code)
 
 
 @dataclass
@@ -275,13 +393,24 @@ def main(argv: Sequence[str] | None = None) -> int:
         return EXIT_BAD_INPUT
     write_scenario(out / "scenario.yaml", scenario)
     env = {**DEFAULT_ENV, **os.environ, "ROS_LOG_DIR": str(out / "logs" / "ros")}
-    supervisor = Supervisor(out / "logs", env)
+    supervisor = Supervisor(out / "logs", env, fork=True)
     print(_banner(args, scenario, out, env.get("ROS_DOMAIN_ID", "0")), flush=True)
+    picture = Picture(out / "trace.jsonl", scenario, out / "hunt.png")
+    plot = not (args.no_plot or args.no_world)
+    if plot:  # drawn while the other processes stop and the bag is checked
+        picture.prepare()
+    try:
+        return _run(args, scenario, out, supervisor, picture if plot else None)
+    finally:
+        picture.cancel()
+
+
+def _run(args: argparse.Namespace, scenario: Scenario, out: Path, supervisor: Supervisor,
+         picture: Picture | None) -> int:
+    """Run the graph, stop it and report; return the exit code."""
     clock = RunTimes()
     policy = ExitPolicy(args.on_node_exit)
-    picture = Picture(out / "trace.jsonl", scenario, out / "hunt.png")
-    # The picture is drawn while the other processes stop and the bag is checked.
-    draw = picture.start if not (args.no_plot or args.no_world) else (lambda: None)
+    draw = picture.start if picture is not None else (lambda: None)
     outcome, killed = _supervise(supervisor, args, scenario, out, policy, draw)
     clock.stopped = time.monotonic()
     if killed:
@@ -328,8 +457,8 @@ class RunTimes:
     stopped: float = 0.0
 
 
-def _report_hunt(args: argparse.Namespace, out: Path, policy: ExitPolicy, picture: Picture,
-                 clock: RunTimes, outcome: int) -> int:
+def _report_hunt(args: argparse.Namespace, out: Path, policy: ExitPolicy,
+                 picture: Picture | None, clock: RunTimes, outcome: int) -> int:
     """Report a hunt of our world: its result, outages, bag, picture and timing.
 
     Return the outcome, made :data:`EXIT_INCOMPLETE` when the summary is missing or
@@ -352,7 +481,7 @@ def _report_hunt(args: argparse.Namespace, out: Path, policy: ExitPolicy, pictur
     if not args.no_record and not _report_bag(out / "bag", whole):
         outcome = EXIT_INCOMPLETE
     checked = time.monotonic()
-    if not args.no_plot and trace_path.is_file():
+    if picture is not None and trace_path.is_file():
         picture.finish()
     done = time.monotonic()
     hunt = _hunt_times(out / "logs" / "world.log", clock.epoch)
@@ -446,7 +575,7 @@ def _supervise(supervisor: Supervisor, args: argparse.Namespace, scenario: Scena
                 print("run_demo: every node ended its run: the hunt is over")
                 outcome = 0
                 break
-            time.sleep(0.1)
+            time.sleep(POLL_SEC)
         if world is not None and world.poll() == 0:
             outcome = 0
             world_done()
@@ -488,12 +617,13 @@ class Exits:
         stop = False
         for label in self.supervisor.ended():
             proc = procs[label]
-            if label == "world" or proc.pid in self.handled:
+            code = proc.poll()
+            if label == "world" or proc.pid in self.handled or code is None:
                 continue
             self.handled.add(proc.pid)
-            if proc.returncode == 0 and label != RECORDER:
+            if code == 0 and label != RECORDER:
                 continue
-            event = self.policy.on_exit(label, proc.returncode, now)
+            event = self.policy.on_exit(label, code, now)
             print(f"run_demo: {_exit_line(event, self.policy, self.supervisor)}",
                   file=sys.stderr)
             stop = stop or event.action == "stop"
@@ -612,10 +742,11 @@ def _report_bag(path: Path, trace_path: Path | None) -> bool:
     With ``trace_path``, the bag must also rebuild that trace exactly.
     """
     try:
-        counts = bag_counts(path)
-        if trace_path is not None and trace_from_bag(path) != read_jsonl(trace_path):
-            raise BagError(f"{path} does not hold the whole run: the trace it rebuilds "
-                           f"differs from {trace_path.name} (messages were lost)")
+        with opened_bag(path) as reader:  # opening a bag takes long: once for both
+            counts = counts_in(reader)
+            if trace_path is not None and trace_in(reader) != read_jsonl(trace_path):
+                raise BagError(f"{path} does not hold the whole run: the trace it rebuilds "
+                               f"differs from {trace_path.name} (messages were lost)")
     except BagError as exc:
         print(f"run_demo: bag: {exc}", file=sys.stderr)
         return False
@@ -625,30 +756,79 @@ def _report_bag(path: Path, trace_path: Path | None) -> bool:
 
 
 class Picture:
-    """``hunt.png``, drawn in a child process while the launcher goes on."""
+    """``hunt.png``, drawn in a child process while the launcher goes on.
+
+    :meth:`prepare` forks the child early, at a lower priority, so that it imports
+    matplotlib while the hunt runs, mostly on the CPU time the graph leaves; :meth:`start`
+    tells it to draw, once the trace is complete; :meth:`finish` waits for it (or draws
+    here, if it was never told).
+    """
+
+    #: The drawing child's niceness: low enough that its import delays no step of the
+    #: hunt, not so low that its drawing, after the hunt, waits for the bag check (with the
+    #: idle policy it did, on 2 cores: 0.2-0.3 s longer).
+    NICE = 5
 
     def __init__(self, trace_path: Path, scenario: Scenario, path: Path) -> None:
         self.trace_path, self.scenario, self.path = trace_path, scenario, path
         self._process: multiprocessing.process.BaseProcess | None = None
+        self._go: Connection | None = None
+        self._told = False
+
+    def prepare(self) -> None:
+        """Fork the drawing child; it waits to be told to draw."""
+        context = multiprocessing.get_context("fork")
+        theirs, self._go = context.Pipe(duplex=False)
+        self._process = context.Process(
+            target=_draw_when_told,
+            args=(theirs, self._go, self.trace_path, self.scenario, self.path), daemon=True)
+        self._process.start()
+        theirs.close()
 
     def start(self) -> None:
-        """Start drawing (the trace must be complete)."""
-        if self.trace_path.is_file():
-            self._process = multiprocessing.get_context("fork").Process(
-                target=_draw, args=(self.trace_path, self.scenario, self.path), daemon=True)
-            self._process.start()
+        """Draw now (the trace must be complete)."""
+        if self._process is not None and self._go is not None and self.trace_path.is_file():
+            self._go.send(True)
+            self._told = True
 
     def finish(self) -> None:
-        """Draw now if it was not started; wait for it; say where it is."""
-        if self._process is None:
+        """Draw now if the child was not told to; wait for it; say where it is."""
+        self.cancel()
+        if not self._told:
             _draw(self.trace_path, self.scenario, self.path)
-        else:
-            self._process.join()
-        if self._process is None or self._process.exitcode == 0:
+        code = 0 if not self._told or self._process is None else self._process.exitcode
+        if code == 0:
             print(f"run_demo: summary picture {self.path}")
         else:
-            print(f"run_demo: the summary picture could not be drawn (exit code "
-                  f"{self._process.exitcode})", file=sys.stderr)
+            print(f"run_demo: the summary picture could not be drawn (exit code {code})",
+                  file=sys.stderr)
+
+    def cancel(self) -> None:
+        """Let the child go (drawing if it was told to) and wait for it."""
+        if self._go is not None:
+            self._go.close()
+            self._go = None
+        if self._process is not None:
+            self._process.join()
+
+
+def _draw_when_told(go: Connection, parents: Connection, trace_path: Path,
+                    scenario: Scenario, path: Path) -> None:
+    """The drawing child: import the plotting code, then draw if ``go`` says so.
+
+    ``parents``, the parent's end of the pipe, is closed here, so that the parent's closing
+    it without a word ends the child.
+    """
+    parents.close()
+    os.nice(Picture.NICE)
+    from . import plot  # noqa: F401, PLC0415 - matplotlib, imported while the hunt runs
+
+    try:
+        told = go.recv()
+    except EOFError:
+        return
+    if told:
+        _draw(trace_path, scenario, path)
 
 
 def _draw(trace_path: Path, scenario: Scenario, path: Path) -> None:

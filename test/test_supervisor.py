@@ -1,0 +1,106 @@
+"""The launcher's forked processes: each starts as ``python -m module`` would start it."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import time
+from pathlib import Path
+
+import pytest
+
+from wolfhunt_ros.launcher import PIDS_FILE, ForkedProcess, Supervisor
+
+#: A stand-in node module: says what it was started with, then does what its arguments say.
+NODE = """
+import os, signal, sys, time
+
+def main():
+    print("argv", sys.argv[1:])
+    print("env", os.environ.get("WOLFHUNT_TEST"), os.environ.get("HOME", "no HOME"))
+    print("own session", os.getsid(0) == os.getpid())
+    print("SIGINT raises", signal.getsignal(signal.SIGINT) is signal.default_int_handler)
+    print("SIGTERM default", signal.getsignal(signal.SIGTERM) == signal.SIG_DFL)
+    print("stdin empty", sys.stdin.read() == "")
+    sys.stdout.flush()
+    print("to stderr", file=sys.stderr)
+    what = sys.argv[1]
+    if what == "exit":
+        sys.exit(int(sys.argv[2]))
+    if what == "text":
+        sys.exit("a message on the way out")
+    if what == "raise":
+        raise RuntimeError("boom")
+    if what == "wait":
+        time.sleep(600)
+    return int(sys.argv[2])
+"""
+WAIT_SEC = 60.0
+
+
+@pytest.fixture
+def node(tmp_path, monkeypatch) -> str:
+    """The stand-in node's module name (importable for the test)."""
+    (tmp_path / "fake_wolfhunt_node.py").write_text(NODE)
+    monkeypatch.syspath_prepend(str(tmp_path))
+    return "fake_wolfhunt_node"
+
+
+def started(node: str, tmp_path: Path, *args: str) -> tuple[ForkedProcess, Path]:
+    log = tmp_path / "node.log"
+    return ForkedProcess.start(node, list(args), log, {"WOLFHUNT_TEST": "given"}), log
+
+
+def test_a_forked_node_runs_as_a_new_process_with_its_arguments_env_and_log(node, tmp_path):
+    print("the parent's pending output", end="")  # must not reach the child's log
+    proc, log = started(node, tmp_path, "return", "3")
+    assert proc.wait(WAIT_SEC) == 3
+    assert proc.returncode == proc.poll() == 3
+    text = log.read_text()
+    assert "argv ['return', '3']" in text
+    assert "env given no HOME" in text  # exactly the environment given
+    for line in ("own session True", "SIGINT raises True", "SIGTERM default True",
+                 "stdin empty True", "to stderr"):
+        assert line in text
+    assert "pending" not in text
+
+
+@pytest.mark.parametrize(("args", "code", "said"), [
+    (("exit", "2"), 2, None),
+    (("text",), 1, "a message on the way out"),
+    (("raise",), 1, "RuntimeError: boom"),
+], ids=["sys.exit(2)", "sys.exit(text)", "exception"])
+def test_a_forked_node_ends_with_the_code_an_interpreter_would(node, tmp_path, args, code,
+                                                                said):
+    proc, log = started(node, tmp_path, *args)
+    assert proc.wait(WAIT_SEC) == code
+    if said is not None:
+        assert said in log.read_text()
+
+
+def test_a_forked_node_is_stopped_by_a_signal_to_its_group(node, tmp_path):
+    proc, log = started(node, tmp_path, "wait")
+    deadline = time.monotonic() + WAIT_SEC
+    while not (log.is_file() and "to stderr" in log.read_text()) \
+            and time.monotonic() < deadline:
+        time.sleep(0.01)
+    assert proc.poll() is None
+    with pytest.raises(subprocess.TimeoutExpired):
+        proc.wait(0.05)
+    os.killpg(proc.pid, signal.SIGTERM)
+    assert proc.wait(WAIT_SEC) == -signal.SIGTERM
+
+
+def test_a_forking_supervisor_lists_and_restarts_its_processes(node, tmp_path):
+    supervisor = Supervisor(tmp_path, {}, fork=True)
+    supervisor.start("one", node, ["return", "0"])
+    first = supervisor.procs["one"].pid
+    assert supervisor.procs["one"].wait(WAIT_SEC) == 0
+    assert supervisor.ended() == ["one"]
+    again = supervisor.restart("one")
+    assert again != first
+    assert json.loads((tmp_path / PIDS_FILE).read_text()) == {"one": again}
+    assert supervisor.procs["one"].wait(WAIT_SEC) == 0
+    assert (tmp_path / "one.log").read_text().count("argv ['return', '0']") == 2
