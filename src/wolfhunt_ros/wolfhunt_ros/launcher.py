@@ -163,9 +163,9 @@ class Supervisor:
     With ``fork``, a process is forked from this one after its module was imported here,
     so that the graph's processes share one import of rclpy, NumPy and the nodes' code
     instead of each paying for its own (about half a second of CPU each, which seven
-    processes on 2 cores wait for at every start). Only a process that has not started ROS
-    itself may fork (the launcher: a fork of a process whose DDS threads run could hang in
-    the child); without ``fork``, each process is a new interpreter (``python -m``).
+    processes on 2 cores wait for at every start); only a process that runs no DDS itself
+    may fork (:func:`may_fork`). Without ``fork``, each process is a new interpreter
+    (``python -m``).
     """
 
     def __init__(self, log_dir: Path, env: dict[str, str], fork: bool = False) -> None:
@@ -226,6 +226,22 @@ class Supervisor:
         for label in labels:
             self.procs[label].wait()
         return killed
+
+
+def may_fork() -> bool:
+    """Whether this process may fork the graph's processes: it runs no DDS.
+
+    A fork copies memory, not threads: the child of a process whose DDS threads run could
+    find their locks held and hang. Fast DDS names its threads ``dds.*``; the launcher as a
+    program runs none, a test or a tool that calls :func:`main` may.
+    """
+    for task in Path("/proc/self/task").iterdir():
+        try:
+            if (task / "comm").read_text().startswith("dds."):
+                return False
+        except OSError:  # the thread ended meanwhile
+            continue
+    return True
 
 
 class ForkedProcess:
@@ -393,7 +409,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         return EXIT_BAD_INPUT
     write_scenario(out / "scenario.yaml", scenario)
     env = {**DEFAULT_ENV, **os.environ, "ROS_LOG_DIR": str(out / "logs" / "ros")}
-    supervisor = Supervisor(out / "logs", env, fork=True)
+    supervisor = Supervisor(out / "logs", env, fork=may_fork())
     print(_banner(args, scenario, out, env.get("ROS_DOMAIN_ID", "0")), flush=True)
     picture = Picture(out / "trace.jsonl", scenario, out / "hunt.png")
     plot = not (args.no_plot or args.no_world)

@@ -6,12 +6,14 @@ import json
 import os
 import signal
 import subprocess
+import sys
 import time
 from pathlib import Path
 
 import pytest
 
-from wolfhunt_ros.launcher import PIDS_FILE, ForkedProcess, Supervisor
+from ros_testing import reserved_domain_id
+from wolfhunt_ros.launcher import PIDS_FILE, ForkedProcess, Supervisor, may_fork
 
 #: A stand-in node module: says what it was started with, then does what its arguments say.
 NODE = """
@@ -104,3 +106,20 @@ def test_a_forking_supervisor_lists_and_restarts_its_processes(node, tmp_path):
     assert json.loads((tmp_path / PIDS_FILE).read_text()) == {"one": again}
     assert supervisor.procs["one"].wait(WAIT_SEC) == 0
     assert (tmp_path / "one.log").read_text().count("argv ['return', '0']") == 2
+
+
+def test_a_process_may_fork_its_nodes_until_it_runs_dds():
+    # In a new interpreter: this one may run DDS already (the ROS tests).
+    probe = ("from wolfhunt_ros.launcher import may_fork; import rclpy; print(may_fork()); "
+             "rclpy.init(); node = rclpy.create_node('probe'); print(may_fork()); "
+             "node.destroy_node(); rclpy.shutdown()")
+    with reserved_domain_id() as domain_id:
+        result = subprocess.run([sys.executable, "-c", probe], capture_output=True,
+                                text=True, timeout=WAIT_SEC,
+                                env={**os.environ, "ROS_DOMAIN_ID": str(domain_id)})
+    assert result.stdout.split() == ["True", "False"], result.stderr
+
+
+def test_this_process_may_not_fork_while_its_dds_runs(ros_context, ros_node):
+    ros_node("running")
+    assert not may_fork()
