@@ -66,23 +66,27 @@ def _row_field(x: float, y: float, me: int, robots: Rows, obstacles: Rows,
     clearance = gap = math.inf
     gain = params.repulsion
     obstacle_influence, robot_influence = params.obstacle_influence, params.robot_influence
+    sqrt = math.sqrt
     for ox, oy, radius in obstacles:
-        dx, dy = x - ox, y - oy
-        centre = math.sqrt(dx * dx + dy * dy)
+        dx = x - ox
+        dy = y - oy
+        centre = sqrt(dx * dx + dy * dy)
         surface = centre - radius - robot_radius
         if 0.0 < surface < clearance:
             clearance = surface
-        distance = centre - (radius + robot_radius)
-        if with_force and distance < obstacle_influence:
-            push = repulsion_magnitude(distance, obstacle_influence, gain)
-            fx += push * (dx / centre if centre > 0.0 else 1.0)
-            fy += push * (dy / centre if centre > 0.0 else 0.0)
+        if with_force:
+            distance = centre - (radius + robot_radius)
+            if distance < obstacle_influence:
+                push = repulsion_magnitude(distance, obstacle_influence, gain)
+                fx += push * (dx / centre if centre > 0.0 else 1.0)
+                fy += push * (dy / centre if centre > 0.0 else 0.0)
     body = 2.0 * robot_radius
     for k, (rx, ry) in enumerate(robots):
         if k == me:
             continue
-        dx, dy = x - rx, y - ry
-        centre = math.sqrt(dx * dx + dy * dy)
+        dx = x - rx
+        dy = y - ry
+        centre = sqrt(dx * dx + dy * dy)
         between = centre - body
         if 0.0 < between < gap:
             gap = between
@@ -295,7 +299,8 @@ def apf_velocity(
     "independent of dynamic constraints of the robot model"); the saturation at ``v_max``
     is tightened near obstacles and other robots by the clearance guard.
     """
-    rows = _commands(positions, virtual_targets, self_indices, robot_positions, obstacles,
-                     params, robot_radius, max_speed, dt)
-    return np.array([_saturated(fx, fy, limit) for fx, fy, limit in rows],
-                    dtype=np.float64).reshape(-1, 2)
+    velocities: list[float] = []  # flat: NumPy builds an array from it faster than from rows
+    for fx, fy, limit in _commands(positions, virtual_targets, self_indices, robot_positions,
+                                   obstacles, params, robot_radius, max_speed, dt):
+        velocities += _saturated(fx, fy, limit)
+    return np.array(velocities, dtype=np.float64).reshape(-1, 2)

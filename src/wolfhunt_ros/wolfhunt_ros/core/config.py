@@ -18,6 +18,7 @@ is allowed.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
@@ -350,17 +351,19 @@ class Scenario:
     prey: PreyParams = field(default_factory=PreyParams)
     strategy: str = DEFAULT_STRATEGY
 
-    @property
+    # Computed once (the hot loops read them at every step); a frozen dataclass keeps
+    # them valid, and they are not fields, so equality and ``replace`` ignore them.
+    @functools.cached_property
     def robot_names(self) -> tuple[str, ...]:
         """The robots' names in configuration order (their index everywhere)."""
         return tuple(robot.name for robot in self.robots)
 
-    @property
+    @functools.cached_property
     def steps_per_iteration(self) -> int:
         """Control steps in one decision period."""
         return round(self.timing.decision_period * self.timing.control_rate)
 
-    @property
+    @functools.cached_property
     def control_period(self) -> float:
         """Seconds per control step."""
         return 1.0 / self.timing.control_rate

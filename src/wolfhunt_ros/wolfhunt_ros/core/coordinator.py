@@ -78,7 +78,7 @@ class Coordinator:
         The allocation (:func:`~wolfhunt_ros.core.packs.allocate`) is kept until the
         hunters or the hunted prey change; each pack's roles follow from its previous ones.
         """
-        points = [(float(p[0]), float(p[1])) for p in positions]
+        points = [(x, y) for x, y in positions.tolist()]
         key = (tuple(names), tuple(hunted))
         if self.packs is None or key != self._allocated_for:
             prey_of = allocate(names, points, targets, hunted)

@@ -22,7 +22,8 @@ def wrap(angle: float) -> float:
     return math.atan2(math.sin(angle), math.cos(angle))
 
 
-def widest_gap(centre: Point, positions: Array) -> tuple[float, float]:
+def widest_gap(centre: Point, positions: Array | Sequence[Sequence[float]],
+               ) -> tuple[float, float]:
     """The widest angular gap between the robots (rows x, y) seen from ``centre``.
 
     Returns the gap and the bearing of its middle, in ``(-π, π]``. The robots are inside

@@ -41,10 +41,10 @@ def trace_line(iteration: int, targets: Sequence[Point], caught: Sequence[int | 
     its pose gives it back, :attr:`World.pose_headings`) adds a ``heading`` to every robot.
     """
     robots: dict[str, dict[str, Any]] = {}
-    for i, name in enumerate(names):
+    for i, (name, position) in enumerate(zip(names, positions.tolist(), strict=True)):
         decision = decisions[name]
         robots[name] = {
-            "position": xy(positions[i]),
+            "position": xy(position),
             "role": decision.role.label,
             "behaviour": decision.behaviour.name.lower(),
             "virtual_target": xy(decision.virtual_target),

@@ -44,13 +44,22 @@ def prey_name(index: int) -> str:
 
 def integrate(positions: Array, velocities: Array, dt: float, workspace: Workspace,
               robot_radius: float) -> Array:
-    """Holonomic kinematics, ``q ← q + v·dt``, the body kept inside the workspace walls."""
-    moved = positions + velocities * dt
-    np.maximum(moved, (workspace.x_min + robot_radius, workspace.y_min + robot_radius),
-               out=moved)
-    np.minimum(moved, (workspace.x_max - robot_radius, workspace.y_max - robot_radius),
-               out=moved)
-    return moved
+    """Holonomic kinematics, ``q ← q + v·dt``, the body kept inside the workspace walls.
+
+    Row by row in Python floats (a handful of robots; NumPy calls cost more than their
+    arithmetic), with the bits of ``np.minimum(np.maximum(q + v·dt, low), high)``: on a tie
+    the bound, and NaN passes through.
+    """
+    x_low, x_high = workspace.x_min + robot_radius, workspace.x_max - robot_radius
+    y_low, y_high = workspace.y_min + robot_radius, workspace.y_max - robot_radius
+    moved: list[float] = []  # flat: NumPy builds an array from it faster than from rows
+    for (x, y), (vx, vy) in zip(positions.tolist(), velocities.tolist(), strict=True):
+        x += vx * dt
+        y += vy * dt
+        x = x_low if x <= x_low else x
+        y = y_low if y <= y_low else y
+        moved += (x_high if x >= x_high else x, y_high if y >= y_high else y)
+    return np.array(moved, dtype=np.float64).reshape(positions.shape)
 
 
 def _reflect(value: float, low: float, high: float) -> float:
@@ -307,16 +316,16 @@ def check_capture(target: Point, names: Sequence[str], positions: Array, radius:
     exactly when the largest angular gap between them, seen from the prey, is below π.
     A robot exactly on the prey puts it on the hull, which counts as inside.
     """
-    dx = positions[:, 0] - target[0]
-    dy = positions[:, 1] - target[1]
-    distance = np.sqrt(dx * dx + dy * dy)
+    rows = positions.tolist()
+    tx, ty = target
+    distance = [math.sqrt((x - tx) * (x - tx) + (y - ty) * (y - ty)) for x, y in rows]
     near = [i for i in range(len(names)) if distance[i] <= radius]
     encircling = tuple(names[i] for i in near)
     if len(near) < min_hunters:
         return CaptureResult(False, encircling, 2.0 * math.pi)
     if any(distance[i] < 1e-12 for i in near):
         return CaptureResult(True, encircling, 0.0)
-    largest = widest_gap(target, positions[near])[0]
+    largest = widest_gap(target, [rows[i] for i in near])[0]
     return CaptureResult(largest < math.pi, encircling, largest)
 
 
@@ -362,6 +371,7 @@ class Metrics:
     def __init__(self, names: Sequence[str], obstacles: Array, robot_radius: float) -> None:
         self.names = tuple(names)
         self._obstacles = obstacles
+        self._obstacle_rows: list[list[float]] = obstacles.tolist()
         self._radius = robot_radius
         self.min_obstacle_clearance = math.inf
         self.min_robot_separation = math.inf
@@ -373,46 +383,47 @@ class Metrics:
         """Account for one state (and the step that led to it from ``previous``)."""
         now = positions.tolist()
         if previous is not None:
-            for i, ((x, y), (px, py)) in enumerate(zip(now, previous.tolist(), strict=True)):
-                dx, dy = x - px, y - py
-                self.path_length[i] += math.sqrt(dx * dx + dy * dy)
-        n, m = len(now), self._obstacles.shape[0]
+            self.path_length = [length + math.sqrt((x - px) * (x - px) + (y - py) * (y - py))
+                                for length, (x, y), (px, py)
+                                in zip(self.path_length, now, previous.tolist(), strict=True)]
+        n, m = len(now), len(self._obstacle_rows)
         # Few pairs in plain Python floats, many as arrays: the same gaps, bit for bit.
         if n * m + n * (n - 1) // 2 > PYTHON_PAIRS:
             obstacle_gap, robot_gap, contacts = self._array_gaps(positions)
         else:
-            obstacle_gap, robot_gap, contacts = self._gaps(now)
+            obstacle_gap, robot_gap = self._gaps(now)
+            # The pairs in contact, when there are any (seldom), from the arrays.
+            contacts = (self._array_gaps(positions)[2] if min(obstacle_gap, robot_gap) < 0.0
+                        else set())
         self.min_obstacle_clearance = min(self.min_obstacle_clearance, obstacle_gap)
         self.min_robot_separation = min(self.min_robot_separation, robot_gap)
         self.collisions += len(contacts - self._in_contact)
         self._in_contact = contacts
 
-    def _gaps(self, now: list[list[float]]) -> tuple[float, float, set[tuple[str, int, int]]]:
-        """The smallest obstacle clearance and robot gap of a state, and its contacts."""
-        contacts: set[tuple[str, int, int]] = set()
+    def _gaps(self, now: list[list[float]]) -> tuple[float, float]:
+        """The smallest obstacle clearance and robot gap of a state."""
         radius = self._radius
+        sqrt = math.sqrt
         obstacle_gap = robot_gap = math.inf
-        for j, (ox, oy, obstacle_radius) in enumerate(self._obstacles.tolist()):
-            for i, (x, y) in enumerate(now):
-                dx, dy = x - ox, y - oy
-                gap = math.sqrt(dx * dx + dy * dy) - obstacle_radius - radius
+        for ox, oy, obstacle_radius in self._obstacle_rows:
+            for x, y in now:
+                dx = x - ox
+                dy = y - oy
+                gap = sqrt(dx * dx + dy * dy) - obstacle_radius - radius
                 if gap < obstacle_gap:
                     obstacle_gap = gap
-                if gap < 0.0:
-                    contacts.add(("obstacle", i, j))
         body = 2.0 * radius
         for i, (x, y) in enumerate(now):
-            for k in range(i + 1, len(now)):
-                dx, dy = x - now[k][0], y - now[k][1]
-                gap = math.sqrt(dx * dx + dy * dy) - body
+            for qx, qy in now[i + 1:]:
+                dx = x - qx
+                dy = y - qy
+                gap = sqrt(dx * dx + dy * dy) - body
                 if gap < robot_gap:
                     robot_gap = gap
-                if gap < 0.0:
-                    contacts.add(("robot", i, k))
-        return obstacle_gap, robot_gap, contacts
+        return obstacle_gap, robot_gap
 
     def _array_gaps(self, positions: Array) -> tuple[float, float, set[tuple[str, int, int]]]:
-        """:meth:`_gaps` as ``(robots, obstacles)`` and ``(robots, robots)`` arrays."""
+        """:meth:`_gaps` as ``(robots, obstacles)``, ``(robots, robots)`` arrays; the contacts."""
         contacts: set[tuple[str, int, int]] = set()
         obstacle_gap = robot_gap = math.inf
         if self._obstacles.shape[0]:
@@ -456,6 +467,7 @@ class World:
         self.step = 0
         model = PREY_MODELS[scenario.prey.motion]
         self.prey = [model(scenario, seed, prey_name(k)) for k in range(len(self.targets))]
+        self._control_rate_prey = any(prey.control_rate for prey in self.prey)
         self.metrics = Metrics(self.names, self.obstacles, scenario.robot.radius)
         self.metrics.observe(self.positions)
 
@@ -510,7 +522,7 @@ class World:
         are integrated (:meth:`apply_velocities`). ``move_prey`` false (a teleoperated
         prey) leaves the prey where they are.
         """
-        if move_prey:
+        if move_prey and self._control_rate_prey:
             self.targets = [prey.control_step(self.targets[k], self.positions)
                             if prey.control_rate and self.caught[k] is None
                             else self.targets[k] for k, prey in enumerate(self.prey)]
