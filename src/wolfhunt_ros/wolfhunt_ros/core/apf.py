@@ -172,10 +172,11 @@ def _rows(positions: Array, self_indices: NDArray[np.int64], robot_positions: Ar
     if positions.shape[0] * (obstacles.shape[0] + robot_positions.shape[0]) > PYTHON_PAIRS:
         return _array_field(positions, self_indices, robot_positions, obstacles, params,
                             robot_radius, with_force)
-    robots = robot_positions.tolist()
+    rows = positions.tolist()
+    robots = rows if robot_positions is positions else robot_positions.tolist()
     sources = obstacles.tolist()
     return [_row_field(x, y, me, robots, sources, params, robot_radius, with_force)
-            for (x, y), me in zip(positions.tolist(), self_indices.tolist(), strict=True)]
+            for (x, y), me in zip(rows, self_indices.tolist(), strict=True)]
 
 
 def repulsive_force(
@@ -219,7 +220,15 @@ def saturate(velocity: Array, max_speed: float | Array) -> Array:
 
 def _limit(clearance: float, gap: float, max_speed: float, fraction: float,
            dt: float) -> float:
-    return min(max_speed, fraction * clearance / dt, 0.5 * fraction * gap / dt)
+    """``min(max_speed, fraction·clearance/dt, fraction·gap/(2 dt))`` (the first of equals)."""
+    limit = max_speed
+    obstacle_limit = fraction * clearance / dt
+    if obstacle_limit < limit:
+        limit = obstacle_limit
+    robot_limit = 0.5 * fraction * gap / dt
+    if robot_limit < limit:
+        limit = robot_limit
+    return limit
 
 
 def speed_limit(positions: Array, self_indices: NDArray[np.int64], robot_positions: Array,

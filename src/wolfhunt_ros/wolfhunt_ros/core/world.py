@@ -395,8 +395,10 @@ class Metrics:
             # The pairs in contact, when there are any (seldom), from the arrays.
             contacts = (self._array_gaps(positions)[2] if min(obstacle_gap, robot_gap) < 0.0
                         else set())
-        self.min_obstacle_clearance = min(self.min_obstacle_clearance, obstacle_gap)
-        self.min_robot_separation = min(self.min_robot_separation, robot_gap)
+        if obstacle_gap < self.min_obstacle_clearance:
+            self.min_obstacle_clearance = obstacle_gap
+        if robot_gap < self.min_robot_separation:
+            self.min_robot_separation = robot_gap
         self.collisions += len(contacts - self._in_contact)
         self._in_contact = contacts
 
