@@ -403,25 +403,36 @@ class Metrics:
         self._in_contact = contacts
 
     def _gaps(self, now: list[list[float]]) -> tuple[float, float]:
-        """The smallest obstacle clearance and robot gap of a state."""
+        """The smallest obstacle clearance and robot gap of a state.
+
+        Per obstacle (and for the robots) the smallest squared centre distance is found
+        first and its square root taken once: a correctly rounded square root and the
+        subtractions are monotonic, so this is the smallest gap, bit for bit.
+        """
         radius = self._radius
         sqrt = math.sqrt
         obstacle_gap = robot_gap = math.inf
         for ox, oy, obstacle_radius in self._obstacle_rows:
+            nearest = math.inf
             for x, y in now:
                 dx = x - ox
                 dy = y - oy
-                gap = sqrt(dx * dx + dy * dy) - obstacle_radius - radius
-                if gap < obstacle_gap:
-                    obstacle_gap = gap
-        body = 2.0 * radius
+                squared = dx * dx + dy * dy
+                if squared < nearest:
+                    nearest = squared
+            gap = sqrt(nearest) - obstacle_radius - radius
+            if gap < obstacle_gap:
+                obstacle_gap = gap
+        nearest = math.inf
         for i, (x, y) in enumerate(now):
             for qx, qy in now[i + 1:]:
                 dx = x - qx
                 dy = y - qy
-                gap = sqrt(dx * dx + dy * dy) - body
-                if gap < robot_gap:
-                    robot_gap = gap
+                squared = dx * dx + dy * dy
+                if squared < nearest:
+                    nearest = squared
+        if nearest < math.inf:
+            robot_gap = sqrt(nearest) - 2.0 * radius
         return obstacle_gap, robot_gap
 
     def _array_gaps(self, positions: Array) -> tuple[float, float, set[tuple[str, int, int]]]:
