@@ -13,11 +13,13 @@ import sys
 from collections import Counter
 from pathlib import Path
 
+import rclpy.executors
 from geometry_msgs.msg import Pose
 from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
 from rclpy.duration import Duration
 from rclpy.parameter import Parameter
+from rclpy.timer import Timer
 from std_msgs.msg import String
 
 from ros_testing import spin_until
@@ -194,10 +196,12 @@ def test_the_world_waits_for_its_own_recorder_only(ros_context, ros_node, ros_ex
 
 
 def test_a_stopped_recorder_takes_its_whole_backlog(ros_context, ros_node, ros_executor,
-                                                    tmp_path):
+                                                    tmp_path, monkeypatch):
     # A recorder that fell behind: every message is queued at its subscriptions when it
-    # is stopped, and it must take them all before it closes the bag; its publisher is
-    # still there, so only the quiet rule ends the drain.
+    # is stopped, and it must take them all before it closes the bag. On a loaded machine
+    # its waits outlast their timeout: a spin then takes one message per subscription and
+    # ends on the timeout with the rest still queued. The timeout of each of its waits
+    # (rclpy's timeout timer) is made 1 ns here, so that every wait does.
     topics = [f"/backlog/topic_{k}" for k in range(10)]
     source = ros_node("backlog_source")
     publishers = [source.create_publisher(Pose, t, STREAM_QOS) for t in topics]
@@ -215,6 +219,8 @@ def test_a_stopped_recorder_takes_its_whole_backlog(ros_context, ros_node, ros_e
         assert all(p.wait_for_all_acked(Duration(seconds=WAIT_SEC)) for p in publishers)
         stop = StopSignal()
         stop.requested = True
+        monkeypatch.setattr(rclpy.executors, "Timer", lambda callback, group, timeout, *a,
+                            **k: Timer(callback, group, 1, *a, **k))
         _record(recorder, stop)
     finally:
         recorder.destroy_node()

@@ -29,6 +29,7 @@ from pathlib import Path
 from typing import Any
 
 import rclpy
+from rclpy.executors import SingleThreadedExecutor
 from rclpy.qos import QoSProfile
 from rclpy.signals import SignalHandlerOptions
 from rclpy.topic_endpoint_info import TopicEndpointInfo
@@ -45,7 +46,7 @@ from std_msgs.msg import String
 
 from .bag import BagError, BagWriter
 from .raw_topics import RawTopicsNode
-from .ros_common import NodeExecutor, StopSignal, spin_while, topic_name_problem, topic_qos
+from .ros_common import StopSignal, spin_while, topic_name_problem, topic_qos
 from .topics import RECORDER_READY
 
 #: Queue depth of every recording subscription: far more than a burst of one step.
@@ -186,7 +187,7 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 def _record(node: RecorderNode, stop: StopSignal) -> None:
     """Spin until a stop signal, then take what is still queued (up to DRAIN_SEC)."""
-    executor = NodeExecutor(context=node.context)
+    executor = SingleThreadedExecutor(context=node.context)
     executor.add_node(node)
     spin_while(executor, lambda: not stop.requested, context=node.context)
     # Only the subscriptions may run now: until none has brought a message for a while.
