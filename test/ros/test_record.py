@@ -13,6 +13,7 @@ import sys
 from collections import Counter
 from pathlib import Path
 
+import pytest
 import rclpy.executors
 from geometry_msgs.msg import Pose
 from mcap.reader import make_reader
@@ -195,13 +196,16 @@ def test_the_world_waits_for_its_own_recorder_only(ros_context, ros_node, ros_ex
         world.destroy_node()
 
 
+@pytest.mark.parametrize("publishers_gone", [False, True], ids=["publishers", "gone"])
 def test_a_stopped_recorder_takes_its_whole_backlog(ros_context, ros_node, ros_executor,
-                                                    tmp_path, monkeypatch):
+                                                    tmp_path, monkeypatch, publishers_gone):
     # A recorder that fell behind: every message is queued at its subscriptions when it
     # is stopped, and it must take them all before it closes the bag. On a loaded machine
     # its waits outlast their timeout: a spin then takes one message per subscription and
     # ends on the timeout with the rest still queued. The timeout of each of its waits
-    # (rclpy's timeout timer) is made 1 ns here, so that every wait does.
+    # (rclpy's timeout timer) is made 1 ns here, so that every wait does. With every
+    # publisher gone (as in run_demo.sh, which stops the recorder last), it does not wait
+    # for the quiet period.
     topics = [f"/backlog/topic_{k}" for k in range(10)]
     source = ros_node("backlog_source")
     publishers = [source.create_publisher(Pose, t, STREAM_QOS) for t in topics]
@@ -217,6 +221,11 @@ def test_a_stopped_recorder_takes_its_whole_backlog(ros_context, ros_node, ros_e
             for p in publishers:
                 p.publish(Pose())
         assert all(p.wait_for_all_acked(Duration(seconds=WAIT_SEC)) for p in publishers)
+        if publishers_gone:
+            for p in publishers:
+                source.destroy_publisher(p)
+            assert spin_until(ros_executor, lambda: recorder.publishers_left() == 0,
+                              WAIT_SEC), "the recorder still sees publishers"
         stop = StopSignal()
         stop.requested = True
         monkeypatch.setattr(rclpy.executors, "Timer", lambda callback, group, timeout, *a,

@@ -13,8 +13,8 @@ every publisher of a recorded topic is matched. A world started with
 loses nothing (``run_demo.sh`` does this); another recorder's announcement does not count.
 
 On SIGINT or SIGTERM it takes what is still queued (until no message came for
-``DRAIN_QUIET_SEC``, or no publisher is left and nothing more comes; at most
-``DRAIN_SEC``), closes the bag (index, footer,
+``DRAIN_QUIET_SEC`` or no publisher is left, at most ``DRAIN_SEC``; then each subscription
+until it is empty), closes the bag (index, footer,
 ``metadata.yaml``) and exits 0. A bag cut short by SIGKILL has no ``metadata.yaml`` and
 is reported as incomplete when read.
 """
@@ -54,15 +54,13 @@ RECORD_DEPTH = 1000
 #: Longest time spent taking queued messages after a stop signal (``run_demo.sh`` sends
 #: SIGKILL 10 s after its SIGINT).
 DRAIN_SEC = 8.0
-#: The queues are taken as empty once no message came for this long, or once every
-#: publisher of a recorded topic has left the graph and :data:`DRAIN_EMPTY_SPINS` spins in a
-#: row took nothing (a publisher that left had every message acknowledged, so all of them
-#: are queued here). One spin that takes nothing does not say so: a spin whose wait
-#: outlasted its timeout ends on the timeout after taking one message per subscription,
-#: with more queued (a recorder that fell behind on a loaded machine lost the end of a hunt
-#: so).
+#: The queues are taken as empty once no message came for this long. One spin that takes
+#: nothing does not say so: a spin whose wait outlasted its timeout ends on the timeout
+#: after taking one message per subscription, with more queued (a recorder that fell behind
+#: on a loaded machine lost the end of a hunt so). Once no publisher of a recorded topic is
+#: left, the drain does not wait: every message those publishers had acknowledged is queued
+#: here, and each subscription is taken until it is empty (:meth:`RecorderNode.take_all`).
 DRAIN_QUIET_SEC = 0.25
-DRAIN_EMPTY_SPINS = 2
 
 
 def _qos_time(nanoseconds: int) -> QosTime:
@@ -126,6 +124,13 @@ class RecorderNode(RawTopicsNode):
     def publishers_left(self) -> int:
         """Publishers still matched to the recorded topics."""
         return sum(sub.get_publisher_count() for sub in self.subscriptions_by_topic.values())
+
+    def take_all(self) -> None:
+        """Write every message still queued, taking each subscription until it is empty."""
+        for topic, sub in self.subscriptions_by_topic.items():
+            with sub.handle:
+                while (taken := sub.handle.take_message(sub.msg_type, sub.raw)) is not None:
+                    self.on_message(topic, taken[0])
 
     def on_message(self, topic: str, data: bytes) -> None:
         """Write the message with its receive time."""
@@ -194,19 +199,17 @@ def _record(node: RecorderNode, stop: StopSignal) -> None:
     node.discovery.cancel()
     deadline = time.monotonic() + DRAIN_SEC
     heard = [sum(node.bag.counts.values()), time.monotonic()]  # messages, when they changed
-    empty_spins = [-1]  # spins in a row that took nothing with no publisher left (-1: none yet)
 
     def draining() -> bool:
         now, count = time.monotonic(), sum(node.bag.counts.values())
         if count != heard[0]:
             heard[:] = [count, now]
-            empty_spins[0] = 0
-        elif node.publishers_left() == 0:
-            empty_spins[0] += 1
         return now < deadline and now - heard[1] < DRAIN_QUIET_SEC \
-            and empty_spins[0] < DRAIN_EMPTY_SPINS
+            and node.publishers_left() > 0
 
     spin_while(executor, draining, 0.05, node.context)
+    node.take_all()
+
 
 if __name__ == "__main__":
     sys.exit(main())
