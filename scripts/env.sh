@@ -43,7 +43,8 @@ export ROS_PYTHON_VERSION=3
 export ROS_DISTRO=jazzy
 export RMW_IMPLEMENTATION="${RMW_IMPLEMENTATION:-rmw_fastrtps_cpp}"
 # Fast DDS's shared-memory transport froze processes at exit here; UDP on the loopback has
-# the same latency. Override by setting the variable before sourcing this file.
+# the same latency. Override by setting the variable before sourcing this file. (The
+# wheels' Fast DDS keeps shared memory open all the same: docs/performance.md.)
 export FASTDDS_BUILTIN_TRANSPORTS="${FASTDDS_BUILTIN_TRANSPORTS:-UDPv4}"
 # Quicker discovery and acknowledgements (config/fastdds.xml says how and why).
 export FASTRTPS_DEFAULT_PROFILES_FILE="${FASTRTPS_DEFAULT_PROFILES_FILE:-$WOLFHUNT_ROOT/config/fastdds.xml}"

@@ -86,7 +86,8 @@ TELEOP = "teleop"
 DEFAULT_ENV = {
     # Only this machine's participants; a user's own setting wins.
     "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST",
-    # Fast DDS's shared-memory transport can freeze processes at exit; UDP cannot.
+    # Fast DDS's shared-memory transport can freeze processes at exit; UDP cannot. (The
+    # wheels' Fast DDS keeps shared memory open all the same: docs/performance.md.)
     "FASTDDS_BUILTIN_TRANSPORTS": "UDPv4",
     # Quicker discovery and acknowledgements (config/fastdds.xml says how and why).
     "FASTRTPS_DEFAULT_PROFILES_FILE": str(config_file("fastdds.xml")),
