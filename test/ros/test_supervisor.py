@@ -13,7 +13,10 @@ from pathlib import Path
 import pytest
 
 from ros_testing import reserved_domain_id
-from wolfhunt_ros.launcher import PIDS_FILE, ForkedProcess, Supervisor, may_fork
+from wolfhunt_ros.core.config import default_scenario_path, load_scenario
+from wolfhunt_ros.core.engine import run
+from wolfhunt_ros.core.io import write_jsonl
+from wolfhunt_ros.launcher import PIDS_FILE, ForkedProcess, Picture, Supervisor, may_fork
 
 #: A stand-in node module: says what it was started with, then does what its arguments say.
 NODE = """
@@ -123,3 +126,26 @@ def test_a_process_may_fork_its_nodes_until_it_runs_dds():
 def test_this_process_may_not_fork_while_its_dds_runs(ros_context, ros_node):
     ros_node("running")
     assert not may_fork()
+
+
+def test_a_forked_node_has_its_own_session_and_name_when_start_returns(node, tmp_path):
+    proc = ForkedProcess.start(node, ["wait"], tmp_path / "node.log", {}, name="robot_1")
+    assert Path(f"/proc/{proc.pid}/comm").read_text().strip() == "robot_1"
+    os.killpg(proc.pid, signal.SIGTERM)  # its group exists already: no wait for its start
+    assert proc.wait(WAIT_SEC) == -signal.SIGTERM
+
+
+def test_a_picture_whose_child_died_is_drawn_by_the_launcher(tmp_path):
+    scenario = load_scenario(default_scenario_path())
+    write_jsonl(tmp_path / "trace.jsonl", run(scenario, 0).trace)
+    picture = Picture(tmp_path / "trace.jsonl", scenario, tmp_path / "hunt.png")
+    picture.prepare()
+    try:
+        assert picture._process is not None
+        os.kill(picture._process.pid, signal.SIGKILL)
+        picture._process.join(WAIT_SEC)
+        picture.start()  # told nothing: the pipe is broken
+        picture.finish()
+    finally:
+        picture.cancel()
+    assert (tmp_path / "hunt.png").stat().st_size > 0

@@ -181,7 +181,8 @@ class Supervisor:
         self._specs[label] = (module, list(args))
         log_path = self.log_dir / f"{label}.log"  # a restart's log follows
         if self.fork:
-            self.procs[label] = ForkedProcess.start(module, list(args), log_path, self.env)
+            self.procs[label] = ForkedProcess.start(module, list(args), log_path, self.env,
+                                                    label)
         else:
             with log_path.open("ab") as log:
                 self.procs[label] = subprocess.Popen(
@@ -246,32 +247,46 @@ def may_fork() -> bool:
 
 
 class ForkedProcess:
-    """A child forked from this process to run a module as ``python -m`` would.
+    """A child forked from this process to run a module, like ``python -m`` would.
 
     It has the part of :class:`subprocess.Popen`'s interface the supervisor and its users
     need: ``pid``, ``returncode``, ``poll()`` and ``wait()``.
     """
+
+    #: The signals held back while forking: the child must not run the parent's handlers.
+    SIGNALS = frozenset({signal.SIGINT, signal.SIGTERM})
 
     def __init__(self, pid: int) -> None:
         self.pid = pid
         self.returncode: int | None = None
 
     @classmethod
-    def start(cls, module: str, args: list[str], log_path: Path, env: dict[str, str]
-              ) -> ForkedProcess:
+    def start(cls, module: str, args: list[str], log_path: Path, env: dict[str, str],
+              name: str = "") -> ForkedProcess:
         """Import ``module`` here (once), then fork a child that runs its ``main()``.
 
-        The child is what ``Popen([python, -m, module, *args], start_new_session=True)``
+        The child is like what ``Popen([python, -m, module, *args], start_new_session=True)``
         with stdin from ``/dev/null`` and stdout and stderr appended to ``log_path`` would
-        start, in ``env``.
+        start, in ``env``: in a session of its own (this returns once it is), with the
+        default SIGINT and SIGTERM handlers, and no other descriptor. Unlike it, its command
+        line is this process's (its name, ``/proc/<pid>/comm``, is ``name``; this returns
+        once the session and the name are set), and it ends with ``os._exit``: no
+        ``atexit`` handler runs.
         """
         importlib.import_module(module)
         _load_type_support()
         for stream in (sys.stdout, sys.stderr):
             stream.flush()  # else the child would write the parent's pending output again
+        ready, told = os.pipe()  # the child says it has its own session
+        held = signal.pthread_sigmask(signal.SIG_BLOCK, cls.SIGNALS)
         pid = os.fork()
         if pid == 0:  # pragma: no cover - the child; its end is os._exit
-            _run_forked(module, args, log_path, env)
+            os.close(ready)
+            _run_forked(module, args, log_path, env, name, told, held)
+        signal.pthread_sigmask(signal.SIG_SETMASK, held)
+        os.close(told)
+        os.read(ready, 1)  # nothing (EOF) if the child ended first
+        os.close(ready)
         return cls(pid)
 
     def poll(self) -> int | None:
@@ -307,14 +322,25 @@ def _load_type_support() -> None:
                     check_for_type_support(value)
 
 
-def _run_forked(module: str, args: list[str], log_path: Path, env: dict[str, str]
+def _run_forked(module: str, args: list[str], log_path: Path, env: dict[str, str],
+                name: str, told: int, held: set[int | signal.Signals]
                 ) -> NoReturn:  # pragma: no cover - runs in the forked child
-    """The child of :meth:`ForkedProcess.start`: set up as a new process would be, run."""
+    """The child of :meth:`ForkedProcess.start`: set up as a new process would be, run.
+
+    It comes with SIGINT and SIGTERM blocked; a signal the parent's process group got since
+    the fork is dropped (``SIG_IGN``), not handled by the parent's handlers.
+    """
     code = 1
     try:
         os.setsid()
+        for sig in ForkedProcess.SIGNALS:
+            signal.signal(sig, signal.SIG_IGN)
         signal.signal(signal.SIGINT, signal.default_int_handler)
         signal.signal(signal.SIGTERM, signal.SIG_DFL)
+        signal.pthread_sigmask(signal.SIG_SETMASK, held)
+        if name:
+            Path("/proc/self/comm").write_text(name[:15], encoding="utf-8")
+        os.write(told, b"s")
         log = os.open(log_path, os.O_WRONLY | os.O_CREAT | os.O_APPEND, 0o644)
         null = os.open(os.devnull, os.O_RDONLY)
         os.dup2(null, 0)
@@ -805,7 +831,10 @@ class Picture:
     def start(self) -> None:
         """Draw now (the trace must be complete)."""
         if self._process is not None and self._go is not None and self.trace_path.is_file():
-            self._go.send(True)
+            try:
+                self._go.send(True)
+            except OSError:  # the child is gone (it could not import matplotlib?)
+                return  # finish() draws here
             self._told = True
 
     def finish(self) -> None:
@@ -821,11 +850,13 @@ class Picture:
                   file=sys.stderr)
 
     def cancel(self) -> None:
-        """Let the child go (drawing if it was told to) and wait for it."""
+        """Let the child go (drawing if it was told to, else at once) and wait for it."""
         if self._go is not None:
             self._go.close()
             self._go = None
         if self._process is not None:
+            if not self._told:
+                self._process.terminate()  # it may still be importing
             self._process.join()
 
 
@@ -837,6 +868,9 @@ def _draw_when_told(go: Connection, parents: Connection, trace_path: Path,
     it without a word ends the child.
     """
     parents.close()
+    # The pipe says when to draw and when to end: a Ctrl-C to the launcher's process group
+    # is the launcher's to handle (which then closes the pipe).
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
     os.nice(Picture.NICE)
     from . import plot  # noqa: F401, PLC0415 - matplotlib, imported while the hunt runs
 
