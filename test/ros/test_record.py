@@ -235,3 +235,18 @@ def test_a_stopped_recorder_takes_its_whole_backlog(ros_context, ros_node, ros_e
         recorder.destroy_node()
         bag.close()
     assert bag_counts(tmp_path / "bag") == dict.fromkeys(topics, STREAM_QOS.depth)
+
+
+def test_a_recorder_of_every_topic_counts_no_publisher_of_its_own(ros_context, ros_executor,
+                                                                  tmp_path):
+    # With -a it records its own /rosout: that publisher must not keep its drain waiting.
+    bag = BagWriter(tmp_path / "bag")
+    recorder = RecorderNode(bag, None, context=ros_context)
+    ros_executor.add_node(recorder)
+    try:
+        assert spin_until(ros_executor, lambda: "/rosout" in recorder.subscriptions_by_topic,
+                          WAIT_SEC), "the recorder never took /rosout"
+        assert recorder.publishers_left() == 0
+    finally:
+        recorder.destroy_node()
+        bag.close()

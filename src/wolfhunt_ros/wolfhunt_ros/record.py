@@ -122,14 +122,28 @@ class RecorderNode(RawTopicsNode):
         return True
 
     def publishers_left(self) -> int:
-        """Publishers still matched to the recorded topics."""
-        return sum(sub.get_publisher_count() for sub in self.subscriptions_by_topic.values())
+        """Publishers of the recorded topics still in the graph, the recorder's own aside.
+
+        With ``-a`` the recorder records its own ``/rosout`` too.
+        """
+        me = (self.get_name(), self.get_namespace())
+        return sum((info.node_name, info.node_namespace) != me
+                   for topic in self.subscriptions_by_topic
+                   for info in self.get_publishers_info_by_topic(topic))
 
     def take_all(self) -> None:
-        """Write every message still queued, taking each subscription until it is empty."""
-        for topic, sub in self.subscriptions_by_topic.items():
-            with sub.handle:
-                while (taken := sub.handle.take_message(sub.msg_type, sub.raw)) is not None:
+        """Write every message still queued, until every subscription is empty.
+
+        One message of each subscription in turn, as the executor takes them.
+        """
+        queued = dict(self.subscriptions_by_topic)
+        while queued:
+            for topic, sub in list(queued.items()):
+                with sub.handle:
+                    taken = sub.handle.take_message(sub.msg_type, sub.raw)
+                if taken is None:
+                    del queued[topic]
+                else:
                     self.on_message(topic, taken[0])
 
     def on_message(self, topic: str, data: bytes) -> None:
