@@ -234,3 +234,43 @@ def test_the_world_rejects_bad_commands_and_goes_on_without_their_robot(ros_cont
     assert hunt.world.iteration == 4 or hunt.capture.captured
     start = PAPER.robots[0].start
     assert tuple(hunt.world.positions[0]) == start  # robot_1 never moved
+
+
+def test_a_hunter_answers_only_once_the_world_hears_its_commands(ros_context, ros_node,
+                                                                  ros_executor):
+    # cmd_vel is volatile: an answer sent before the world's subscription is matched would
+    # be lost, and the world would wait for it. Another subscriber (a recorder) is not enough.
+    params = brain_params(lockstep=True)
+    hunter = HunterNode(context=ros_context, namespace="robot_1", parameter_overrides=[
+        Parameter(name, value=value) for name, value in params.items()],
+        cli_args=["--ros-args", "-r", *hunter_remaps(lockstep=True)])
+    world = ros_node("fake_world")
+    odom = [world.create_publisher(Odometry, ROBOT_ODOM.of(n), STREAM_QOS) for n in NAMES]
+    target = world.create_publisher(Odometry, PREY_ODOM.of_prey(0), STREAM_QOS)
+    barrier = world.create_publisher(Step, STEP.name, STREAM_QOS)
+    heard: list[Twist] = []
+    recorder = ros_node("fake_recorder")
+    recorder.create_subscription(Twist, ROBOT_CMD_VEL.of("robot_1"), heard.append,
+                                 COMMAND_QOS)
+    for node in (hunter, world, recorder):
+        ros_executor.add_node(node)
+    try:
+        assert spin_until(ros_executor, lambda: all(
+            p.get_subscription_count() > 0 for p in (*odom, target, barrier))
+            and hunter.cmd_vel_pub.get_subscription_count() == 1, WAIT_SEC)
+        for i, robot in enumerate(PAPER.robots):
+            odom[i].publish(odometry_msg(robot.start, (0.0, 0.0, 0.0), 1, PAPER.control_period,
+                                         "b"))
+        target.publish(odometry_msg(PAPER.target.start, (0.0, 0.0, 0.0), 1,
+                                    PAPER.control_period, "t"))
+        barrier.publish(step_msg(1, 0, False, ["robot_1"], [True], PAPER.control_period))
+        assert not spin_until(ros_executor, lambda: heard, 1.0), "it answered unheard"
+        assert hunter.inbox.taken == -1
+        commands: list[Twist] = []
+        world.create_subscription(Twist, ROBOT_CMD_VEL.of("robot_1"), commands.append,
+                                  COMMAND_QOS)
+        assert spin_until(ros_executor, lambda: commands and heard, WAIT_SEC), \
+            "no answer once the world listened"
+        assert hunter.inbox.taken == 1
+    finally:
+        hunter.destroy_node()

@@ -106,6 +106,7 @@ class HunterNode(Node):
         # Lockstep: the steps gathered, and the wait for a decision step's roles.
         self.inbox = StepInbox(names, self.prey, self.scenario.steps_per_iteration)
         self.lockstep_roles = LockstepRoles(values["roles_timeout"], time.monotonic)
+        self._world_hears = False  # whether the world's cmd_vel subscription is matched
         # Real time: the newest pose of each and roles, and the decision clock.
         self.poses: dict[str, tuple[Point, Point]] = {}  # the newest of each: point, (z, w)
         self.own_pose_at: float | None = None
@@ -135,7 +136,7 @@ class HunterNode(Node):
         if self.lockstep:
             if step is not None:
                 self.inbox.on_pose(who, step, point, orientation)
-                self._answer_ready(self.inbox.take())
+                self._answer_ready(self._take_step())
             return
         self.poses[who] = (point, orientation)
         if who == self.robot:
@@ -145,7 +146,7 @@ class HunterNode(Node):
     def _on_step(self, msg: Step) -> None:
         if self.guard.accepts(STEP.name, step_problem(msg, self.scenario)):
             self.inbox.on_step(msg.step, msg.iteration, msg.decision, msg.active, msg.hunted)
-            self._answer_ready(self.inbox.take())
+            self._answer_ready(self._take_step())
 
     def _on_roles(self, msg: RoleArray) -> None:
         if not self.guard.accepts(ROLES.name, roles_problem(msg, self.scenario)):
@@ -168,7 +169,7 @@ class HunterNode(Node):
     def _on_watchdog(self) -> None:
         if self.lockstep:
             self.lockstep_roles.roles_timeout = self.get_parameter("roles_timeout").value
-            self._answer_ready(None)
+            self._answer_ready(self._take_step())
             return
         self._decide_realtime()
         pose_timeout = self.get_parameter("pose_timeout").value
@@ -180,6 +181,27 @@ class HunterNode(Node):
             self._moving = False
 
     # -- lockstep -----------------------------------------------------------------------
+
+    def _take_step(self) -> StepInput | None:
+        """The newest complete step, once the world can hear this robot's answer.
+
+        ``cmd_vel`` is volatile: a command sent before the world's subscription is matched
+        on this side is lost, and the world would wait for it until it marks the robot
+        inactive. Discovery is not symmetric, so that the world sees this hunter does not
+        say that this hunter's publisher sees the world: the first step is answered once
+        the node that sends the steps is among the ``cmd_vel`` subscribers the graph shows
+        and every one of them is matched.
+        """
+        if not self._world_hears:
+            world = {(i.node_name, i.node_namespace)
+                     for i in self.get_publishers_info_by_topic(STEP.name)}
+            listeners = self.get_subscriptions_info_by_topic(self.cmd_vel_pub.topic_name)
+            self._world_hears = any((i.node_name, i.node_namespace) in world
+                                    for i in listeners) \
+                and self.cmd_vel_pub.get_subscription_count() >= len(listeners)
+            if not self._world_hears:
+                return None
+        return self.inbox.take()
 
     def _answer_ready(self, step: StepInput | None) -> None:
         waiting = self.lockstep_roles
