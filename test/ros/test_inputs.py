@@ -166,37 +166,52 @@ def test_a_ring_under_a_strategy_without_one_is_rejected():
                                                   "which plans no ring")
 
 
-def test_a_hunter_rejects_bad_poses_and_answers_the_next_good_step(ros_context, ros_node,
-                                                                   ros_executor):
-    params = brain_params(lockstep=True)
-    hunter = HunterNode(context=ros_context, namespace="robot_1", parameter_overrides=[
-        Parameter(name, value=value) for name, value in params.items()],
-        cli_args=["--ros-args", "-r", *hunter_remaps(lockstep=True)])
-    world = ros_node("fake_world")
-    odom = [world.create_publisher(Odometry, ROBOT_ODOM.of(n), STREAM_QOS)
-            for n in NAMES]
-    target = world.create_publisher(Odometry, PREY_ODOM.of_prey(0), STREAM_QOS)
-    barrier = world.create_publisher(Step, STEP.name, STREAM_QOS)
-    commands: list[Twist] = []
-    world.create_subscription(Twist, ROBOT_CMD_VEL.of("robot_1"), commands.append,
-                              COMMAND_QOS)
-    ros_executor.add_node(hunter)
-    ros_executor.add_node(world)
+class FakeLockstepWorld:
+    """A lockstep hunter of robot_1 and a node that sends it the paper scene's steps."""
 
-    def publish_step(step: int, bad: tuple[int, tuple[float, float]] | None) -> None:
+    def __init__(self, ros_context, ros_node) -> None:
+        params = brain_params(lockstep=True)
+        self.hunter = HunterNode(context=ros_context, namespace="robot_1", parameter_overrides=[
+            Parameter(name, value=value) for name, value in params.items()],
+            cli_args=["--ros-args", "-r", *hunter_remaps(lockstep=True)])
+        self.node = ros_node("fake_world")
+        self.odom = [self.node.create_publisher(Odometry, ROBOT_ODOM.of(n), STREAM_QOS)
+                     for n in NAMES]
+        self.target = self.node.create_publisher(Odometry, PREY_ODOM.of_prey(0), STREAM_QOS)
+        self.barrier = self.node.create_publisher(Step, STEP.name, STREAM_QOS)
+
+    def matched(self) -> bool:
+        """Whether the hunter's subscriptions are matched."""
+        return all(p.get_subscription_count() > 0 for p in (*self.odom, self.target,
+                                                             self.barrier))
+
+    def publish_step(self, step: int, bad: tuple[int, tuple[float, float]] | None = None
+                     ) -> None:
+        """Step ``step``'s poses (robot ``bad[0]`` at ``bad[1]``) and its barrier."""
         for i, robot in enumerate(PAPER.robots):
             point = bad[1] if bad is not None and bad[0] == i else robot.start
-            odom[i].publish(odometry_msg(point, (0.0, 0.0, 0.0), step, PAPER.control_period, "b"))
-        target.publish(odometry_msg(PAPER.target.start, (0.0, 0.0, 0.0), step,
-                                    PAPER.control_period, "t"))
-        barrier.publish(step_msg(step, 0, False, ["robot_1"], [True], PAPER.control_period))
+            self.odom[i].publish(odometry_msg(point, (0.0, 0.0, 0.0), step,
+                                              PAPER.control_period, "b"))
+        self.target.publish(odometry_msg(PAPER.target.start, (0.0, 0.0, 0.0), step,
+                                         PAPER.control_period, "t"))
+        self.barrier.publish(step_msg(step, 0, False, ["robot_1"], [True],
+                                      PAPER.control_period))
 
+
+def test_a_hunter_rejects_bad_poses_and_answers_the_next_good_step(ros_context, ros_node,
+                                                                   ros_executor):
+    world = FakeLockstepWorld(ros_context, ros_node)
+    hunter = world.hunter
+    commands: list[Twist] = []
+    world.node.create_subscription(Twist, ROBOT_CMD_VEL.of("robot_1"), commands.append,
+                                   COMMAND_QOS)
+    ros_executor.add_node(hunter)
+    ros_executor.add_node(world.node)
     try:
-        assert spin_until(ros_executor, lambda: all(
-            p.get_subscription_count() > 0 for p in (*odom, target, barrier)), WAIT_SEC)
-        publish_step(1, (0, (math.nan, 0.0)))  # its own pose is not finite
-        publish_step(2, (3, (-50.0, 3.0)))  # another robot's is outside the workspace
-        publish_step(3, None)
+        assert spin_until(ros_executor, world.matched, WAIT_SEC)
+        world.publish_step(1, (0, (math.nan, 0.0)))  # its own pose is not finite
+        world.publish_step(2, (3, (-50.0, 3.0)))  # another robot's is outside the workspace
+        world.publish_step(3)
         assert spin_until(ros_executor, lambda: commands, WAIT_SEC), "no command came"
         assert spin_until(ros_executor, lambda: hunter.inbox.taken == 3, WAIT_SEC)
         assert len(commands) == 1  # the answer to step 3 only: 1 and 2 lack a pose
@@ -240,35 +255,23 @@ def test_a_hunter_answers_only_once_the_world_hears_its_commands(ros_context, ro
                                                                   ros_executor):
     # cmd_vel is volatile: an answer sent before the world's subscription is matched would
     # be lost, and the world would wait for it. Another subscriber (a recorder) is not enough.
-    params = brain_params(lockstep=True)
-    hunter = HunterNode(context=ros_context, namespace="robot_1", parameter_overrides=[
-        Parameter(name, value=value) for name, value in params.items()],
-        cli_args=["--ros-args", "-r", *hunter_remaps(lockstep=True)])
-    world = ros_node("fake_world")
-    odom = [world.create_publisher(Odometry, ROBOT_ODOM.of(n), STREAM_QOS) for n in NAMES]
-    target = world.create_publisher(Odometry, PREY_ODOM.of_prey(0), STREAM_QOS)
-    barrier = world.create_publisher(Step, STEP.name, STREAM_QOS)
+    world = FakeLockstepWorld(ros_context, ros_node)
+    hunter = world.hunter
     heard: list[Twist] = []
     recorder = ros_node("fake_recorder")
     recorder.create_subscription(Twist, ROBOT_CMD_VEL.of("robot_1"), heard.append,
                                  COMMAND_QOS)
-    for node in (hunter, world, recorder):
+    for node in (hunter, world.node, recorder):
         ros_executor.add_node(node)
     try:
-        assert spin_until(ros_executor, lambda: all(
-            p.get_subscription_count() > 0 for p in (*odom, target, barrier))
-            and hunter.cmd_vel_pub.get_subscription_count() == 1, WAIT_SEC)
-        for i, robot in enumerate(PAPER.robots):
-            odom[i].publish(odometry_msg(robot.start, (0.0, 0.0, 0.0), 1, PAPER.control_period,
-                                         "b"))
-        target.publish(odometry_msg(PAPER.target.start, (0.0, 0.0, 0.0), 1,
-                                    PAPER.control_period, "t"))
-        barrier.publish(step_msg(1, 0, False, ["robot_1"], [True], PAPER.control_period))
+        assert spin_until(ros_executor, lambda: world.matched()
+                          and hunter.cmd_vel_pub.get_subscription_count() == 1, WAIT_SEC)
+        world.publish_step(1)
         assert not spin_until(ros_executor, lambda: heard, 1.0), "it answered unheard"
         assert hunter.inbox.taken == -1
         commands: list[Twist] = []
-        world.create_subscription(Twist, ROBOT_CMD_VEL.of("robot_1"), commands.append,
-                                  COMMAND_QOS)
+        world.node.create_subscription(Twist, ROBOT_CMD_VEL.of("robot_1"), commands.append,
+                                       COMMAND_QOS)
         assert spin_until(ros_executor, lambda: commands and heard, WAIT_SEC), \
             "no answer once the world listened"
         assert hunter.inbox.taken == 1
