@@ -268,10 +268,9 @@ class ForkedProcess:
         The child is like what ``Popen([python, -m, module, *args], start_new_session=True)``
         with stdin from ``/dev/null`` and stdout and stderr appended to ``log_path`` would
         start, in ``env``: in a session of its own, with the default SIGINT and SIGTERM
-        handlers, and no other descriptor. Unlike it, its command
-        line is this process's (its name, ``/proc/<pid>/comm``, is ``name``; this returns
-        once the session and the name are set), and it ends with ``os._exit``: no
-        ``atexit`` handler runs.
+        handlers, and no other descriptor. Unlike it, its command line is this process's
+        (its name, ``/proc/<pid>/comm``, is ``name``; this returns once the session and
+        the name are set), and it ends with ``os._exit``: no ``atexit`` handler runs.
         """
         importlib.import_module(module)
         _load_type_support()

@@ -187,10 +187,10 @@ class HunterNode(Node):
 
         ``cmd_vel`` is volatile: a command sent before the world's subscription is matched
         on this side is lost, and the world would wait for it until it marks the robot
-        inactive. Discovery is not symmetric, so that the world sees this hunter does not
-        say that this hunter's publisher sees the world: the first step is answered once
-        the node that sends the steps is among the ``cmd_vel`` subscribers the graph shows
-        and every one of them is matched.
+        inactive. Discovery is not symmetric: the world seeing this hunter does not mean
+        that this hunter's publisher sees the world. So the first step is answered once the
+        node that sends the steps is among the ``cmd_vel`` subscribers the graph shows and
+        every one of them is matched.
         """
         if not self._world_hears:
             world = {(i.node_name, i.node_namespace)
