@@ -4,8 +4,9 @@
 Three measurements, in one run, printed as tables and written to ``--out`` (JSON):
 
 * **floor**: the publish→subscribe round trip between two processes (a robot's
-  ``nav_msgs/Odometry`` out, a ``geometry_msgs/Twist`` back, the graph's stream QoS and
-  the nodes' executor): the least any lockstep step pays;
+  ``nav_msgs/Odometry`` out, a ``geometry_msgs/Twist`` back, the graph's stream QoS, the
+  nodes' executor and, as the launcher runs the graph, ``SCHED_BATCH``): the least any
+  lockstep step pays;
 * **lockstep**: control steps per second of a hunt that runs its full ``--iterations``
   (capture radius 1 cm), all nodes in one process and as separate processes
   (``wolfhunt_ros.launcher`` without recorder), and the step time over the floor;
@@ -44,7 +45,7 @@ from wolfhunt_ros.convert import odometry_msg, pose_of, step_of
 from wolfhunt_ros.core.config import default_scenario_path, load_scenario, scenario_to_dict
 from wolfhunt_ros.core.generate import random_scenario
 from wolfhunt_ros.graph import build_graph
-from wolfhunt_ros.launcher import DEFAULT_ENV
+from wolfhunt_ros.launcher import DEFAULT_ENV, batch_scheduled
 from wolfhunt_ros.ros_common import STREAM_QOS, NodeExecutor
 
 PING_TOPIC, PONG_TOPIC = "/bench/ping", "/bench/pong"
@@ -283,7 +284,8 @@ def main() -> None:
                                "load_before": os.getloadavg()}
     with tempfile.TemporaryDirectory(prefix="wolfhunt-bench-") as tmp:
         folder = Path(tmp)
-        floor = round_trip(args.rtt_samples)
+        with batch_scheduled():  # both processes, as the launcher's
+            floor = round_trip(args.rtt_samples)
         results["round_trip"] = floor
         print(f"round trip Odometry -> Twist between two processes "
               f"({floor['executor']}, {floor['samples']} samples): median "

@@ -29,6 +29,7 @@ def main():
     print("SIGINT raises", signal.getsignal(signal.SIGINT) is signal.default_int_handler)
     print("SIGTERM default", signal.getsignal(signal.SIGTERM) == signal.SIG_DFL)
     print("stdin empty", sys.stdin.read() == "")
+    print("batch scheduled", os.sched_getscheduler(0) == os.SCHED_BATCH)
     sys.stdout.flush()
     print("to stderr", file=sys.stderr)
     what = sys.argv[1]
@@ -41,6 +42,9 @@ def main():
     if what == "wait":
         time.sleep(600)
     return int(sys.argv[2])
+
+if __name__ == "__main__":
+    sys.exit(main())
 """
 WAIT_SEC = 60.0
 
@@ -109,6 +113,18 @@ def test_a_forking_supervisor_lists_and_restarts_its_processes(node, tmp_path):
     assert json.loads((tmp_path / PIDS_FILE).read_text()) == {"one": again}
     assert supervisor.procs["one"].wait(WAIT_SEC) == 0
     assert (tmp_path / "one.log").read_text().count("argv ['return', '0']") == 2
+
+
+@pytest.mark.parametrize("fork", [True, False], ids=["forked", "python -m"])
+def test_a_supervisor_runs_its_processes_batch_scheduled_and_keeps_its_own_policy(
+        node, tmp_path, fork):
+    before = os.sched_getscheduler(0)
+    assert before != os.SCHED_BATCH  # else the test could not tell
+    supervisor = Supervisor(tmp_path, {"PYTHONPATH": str(tmp_path)}, fork=fork)
+    supervisor.start("one", node, ["return", "0"])
+    assert supervisor.procs["one"].wait(WAIT_SEC) == 0
+    assert "batch scheduled True" in (tmp_path / "one.log").read_text()
+    assert os.sched_getscheduler(0) == before
 
 
 def test_a_process_may_fork_its_nodes_until_it_runs_dds():

@@ -22,6 +22,7 @@ that cannot serve on its port included).
 from __future__ import annotations
 
 import argparse
+import contextlib
 import importlib
 import json
 import multiprocessing
@@ -35,7 +36,7 @@ import textwrap
 import time
 import traceback
 from collections import Counter
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field
 from datetime import UTC, datetime
 from multiprocessing.connection import Connection
@@ -177,18 +178,22 @@ class Supervisor:
         self._specs: dict[str, tuple[str, list[str]]] = {}
 
     def start(self, label: str, module: str, args: Sequence[str]) -> None:
-        """Start ``python -m module args...``, logging to ``logs/<label>.log``."""
+        """Start ``python -m module args...``, logging to ``logs/<label>.log``.
+
+        The process runs under ``SCHED_BATCH`` (:func:`batch_scheduled`).
+        """
         self._specs[label] = (module, list(args))
         log_path = self.log_dir / f"{label}.log"  # a restart's log follows
-        if self.fork:
-            self.procs[label] = ForkedProcess.start(module, list(args), log_path, self.env,
-                                                    label)
-        else:
-            with log_path.open("ab") as log:
-                self.procs[label] = subprocess.Popen(
-                    [sys.executable, "-m", module, *args], stdin=subprocess.DEVNULL,
-                    stdout=log, stderr=subprocess.STDOUT, env=self.env,
-                    start_new_session=True)
+        with batch_scheduled():
+            if self.fork:
+                self.procs[label] = ForkedProcess.start(module, list(args), log_path,
+                                                        self.env, label)
+            else:
+                with log_path.open("ab") as log:
+                    self.procs[label] = subprocess.Popen(
+                        [sys.executable, "-m", module, *args], stdin=subprocess.DEVNULL,
+                        stdout=log, stderr=subprocess.STDOUT, env=self.env,
+                        start_new_session=True)
         write_json(self.log_dir / PIDS_FILE, {name: p.pid for name, p in self.procs.items()})
 
     def restart(self, label: str) -> int:
@@ -228,6 +233,31 @@ class Supervisor:
         for label in labels:
             self.procs[label].wait()
         return killed
+
+
+@contextlib.contextmanager
+def batch_scheduled() -> Iterator[None]:
+    """Run the block with this thread under ``SCHED_BATCH``: the processes it starts inherit it.
+
+    On one machine a graph's processes are many, and each message a process publishes
+    wakes each process that subscribes to it. Under the default policy a woken process
+    preempts the one that publishes, so a world sending a step's poses is taken off the CPU
+    after each, and a hunter runs once for each pose. Under ``SCHED_BATCH`` a woken process
+    does not preempt: the sender finishes its burst, and the others then take several
+    messages at each wake (docs/performance.md, "Benchmarks"). Any user may choose it; where
+    the system refuses, the processes keep this thread's policy. The thread's own policy is
+    restored after the block.
+    """
+    before, priority = os.sched_getscheduler(0), os.sched_getparam(0)
+    try:
+        os.sched_setscheduler(0, os.SCHED_BATCH, os.sched_param(0))
+    except OSError:
+        yield
+        return
+    try:
+        yield
+    finally:
+        os.sched_setscheduler(0, before, priority)
 
 
 def may_fork() -> bool:
