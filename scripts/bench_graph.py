@@ -4,9 +4,8 @@
 Three measurements, in one run, printed as tables and written to ``--out`` (JSON):
 
 * **floor**: the publish→subscribe round trip between two processes (a robot's
-  ``nav_msgs/Odometry`` out, a ``geometry_msgs/Twist`` back, the graph's stream QoS, the
-  nodes' executor and, as the launcher runs the graph, ``SCHED_BATCH``): the least any
-  lockstep step pays;
+  ``nav_msgs/Odometry`` out, a ``geometry_msgs/Twist`` back, the graph's stream QoS and
+  the nodes' executor): the least any lockstep step pays;
 * **lockstep**: control steps per second of a hunt that runs its full ``--iterations``
   (capture radius 1 cm), all nodes in one process and as separate processes
   (``wolfhunt_ros.launcher`` without recorder), and the step time over the floor;
@@ -16,8 +15,10 @@ Three measurements, in one run, printed as tables and written to ``--out`` (JSON
   (``/proc/<pid>/stat``) and resident memory (``/proc/<pid>/status``) during the hunt; the
   processes are the ones the launcher lists in the run's ``logs/pids.json``.
 
-Not a test: the defaults take about three minutes (``--quick``: every table at small sizes,
-about half a minute). ``ROS_DOMAIN_ID`` picks the domain.
+Every measurement runs under ``SCHED_BATCH``, as the launcher runs the graph's processes
+(``launcher.batch_scheduled``). Not a test: the defaults take about three minutes
+(``--quick``: every table at small sizes, about half a minute). ``ROS_DOMAIN_ID`` picks the
+domain.
 """
 
 from __future__ import annotations
@@ -282,10 +283,10 @@ def main() -> None:
         return
     results: dict[str, Any] = {"ros_domain_id": os.environ.get("ROS_DOMAIN_ID", "0"),
                                "load_before": os.getloadavg()}
-    with tempfile.TemporaryDirectory(prefix="wolfhunt-bench-") as tmp:
+    # Every measurement under the policy the launcher runs the graph's processes under.
+    with batch_scheduled(), tempfile.TemporaryDirectory(prefix="wolfhunt-bench-") as tmp:
         folder = Path(tmp)
-        with batch_scheduled():  # both processes, as the launcher's
-            floor = round_trip(args.rtt_samples)
+        floor = round_trip(args.rtt_samples)
         results["round_trip"] = floor
         print(f"round trip Odometry -> Twist between two processes "
               f"({floor['executor']}, {floor['samples']} samples): median "

@@ -20,7 +20,7 @@ from wolfhunt_ros.launcher import PIDS_FILE, ForkedProcess, Picture, Supervisor,
 
 #: A stand-in node module: says what it was started with, then does what its arguments say.
 NODE = """
-import os, signal, sys, time
+import os, signal, sys, threading, time
 
 def main():
     print("argv", sys.argv[1:])
@@ -30,6 +30,10 @@ def main():
     print("SIGTERM default", signal.getsignal(signal.SIGTERM) == signal.SIG_DFL)
     print("stdin empty", sys.stdin.read() == "")
     print("batch scheduled", os.sched_getscheduler(0) == os.SCHED_BATCH)
+    thread = threading.Thread(target=lambda: print(
+        "its thread batch scheduled", os.sched_getscheduler(0) == os.SCHED_BATCH))
+    thread.start()
+    thread.join()
     sys.stdout.flush()
     print("to stderr", file=sys.stderr)
     what = sys.argv[1]
@@ -115,16 +119,36 @@ def test_a_forking_supervisor_lists_and_restarts_its_processes(node, tmp_path):
     assert (tmp_path / "one.log").read_text().count("argv ['return', '0']") == 2
 
 
+@pytest.fixture
+def default_policy() -> None:
+    """This thread runs under the default policy (else the tests below cannot tell)."""
+    if os.sched_getscheduler(0) != os.SCHED_OTHER:
+        pytest.skip("this thread does not run under SCHED_OTHER")
+
+
 @pytest.mark.parametrize("fork", [True, False], ids=["forked", "python -m"])
 def test_a_supervisor_runs_its_processes_batch_scheduled_and_keeps_its_own_policy(
-        node, tmp_path, fork):
-    before = os.sched_getscheduler(0)
-    assert before != os.SCHED_BATCH  # else the test could not tell
+        node, tmp_path, default_policy, fork):
     supervisor = Supervisor(tmp_path, {"PYTHONPATH": str(tmp_path)}, fork=fork)
     supervisor.start("one", node, ["return", "0"])
     assert supervisor.procs["one"].wait(WAIT_SEC) == 0
-    assert "batch scheduled True" in (tmp_path / "one.log").read_text()
-    assert os.sched_getscheduler(0) == before
+    text = (tmp_path / "one.log").read_text()
+    assert "batch scheduled True" in text
+    assert "its thread batch scheduled True" in text
+    assert os.sched_getscheduler(0) == os.SCHED_OTHER
+
+
+def test_a_supervisor_the_system_refuses_batch_scheduling_starts_its_processes_all_the_same(
+        node, tmp_path, default_policy, monkeypatch):
+    def refuse(*args: object) -> None:
+        raise PermissionError("not allowed here")
+
+    monkeypatch.setattr(os, "sched_setscheduler", refuse)
+    supervisor = Supervisor(tmp_path, {}, fork=True)
+    supervisor.start("one", node, ["return", "0"])
+    assert supervisor.procs["one"].wait(WAIT_SEC) == 0
+    assert "batch scheduled False" in (tmp_path / "one.log").read_text()
+    assert json.loads((tmp_path / PIDS_FILE).read_text()) == {"one": supervisor.procs["one"].pid}
 
 
 def test_a_process_may_fork_its_nodes_until_it_runs_dds():

@@ -180,7 +180,7 @@ class Supervisor:
     def start(self, label: str, module: str, args: Sequence[str]) -> None:
         """Start ``python -m module args...``, logging to ``logs/<label>.log``.
 
-        The process runs under ``SCHED_BATCH`` (:func:`batch_scheduled`).
+        The process runs under ``SCHED_BATCH`` where :func:`batch_scheduled` can set it.
         """
         self._specs[label] = (module, list(args))
         log_path = self.log_dir / f"{label}.log"  # a restart's log follows
@@ -244,20 +244,25 @@ def batch_scheduled() -> Iterator[None]:
     preempts the one that publishes, so a world sending a step's poses is taken off the CPU
     after each, and a hunter runs once for each pose. Under ``SCHED_BATCH`` a woken process
     does not preempt: the sender finishes its burst, and the others then take several
-    messages at each wake (docs/performance.md, "Benchmarks"). Any user may choose it; where
-    the system refuses, the processes keep this thread's policy. The thread's own policy is
-    restored after the block.
+    messages at each wake (docs/performance.md, "Benchmarks"). The child inherits the
+    policy, and so does every thread it starts.
+
+    Only a thread under the default policy (``SCHED_OTHER``) switches, and it switches back
+    after the block (which any user may do); a thread under another policy, or where the
+    system refuses the switch, starts its processes under its own policy.
     """
-    before, priority = os.sched_getscheduler(0), os.sched_getparam(0)
-    try:
-        os.sched_setscheduler(0, os.SCHED_BATCH, os.sched_param(0))
-    except OSError:
-        yield
-        return
+    switched = False
+    if os.sched_getscheduler(0) == os.SCHED_OTHER:
+        try:
+            os.sched_setscheduler(0, os.SCHED_BATCH, os.sched_param(0))
+            switched = True
+        except OSError:
+            pass
     try:
         yield
     finally:
-        os.sched_setscheduler(0, before, priority)
+        if switched:
+            os.sched_setscheduler(0, os.SCHED_OTHER, os.sched_param(0))
 
 
 def may_fork() -> bool:
