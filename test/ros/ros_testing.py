@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import dataclasses
 import fcntl
+import itertools
 import os
 import signal
 import subprocess
@@ -74,18 +75,25 @@ def domain_id_range() -> tuple[int, int]:
     return low, high
 
 
+#: Reservations made by this process so far (:func:`reserved_domain_id`).
+_RESERVATIONS = itertools.count()
+
+
 @contextmanager
 def reserved_domain_id() -> Iterator[int]:
     """Reserve a ROS domain id no other test on this machine uses while the block runs.
 
     The search starts at an offset derived from the process id and the pytest-xdist worker,
     and each id is claimed with an exclusive lock on a file in :data:`LOCK_DIR`, so
-    concurrent test processes never share a domain.
+    concurrent test processes never share a domain. Each reservation of a process starts
+    one id further than its last, so that a test does not take the domain the test before
+    it used: a participant of a process that test killed lingers there for its lease (20 s).
     """
     low, high = domain_id_range()
     span = high - low + 1
     worker = os.environ.get("PYTEST_XDIST_WORKER", "gw0").lstrip("gw")
-    start = (os.getpid() * 7 + (int(worker) if worker.isdigit() else 0) * 13) % span
+    start = (os.getpid() * 7 + (int(worker) if worker.isdigit() else 0) * 13
+             + next(_RESERVATIONS)) % span
     LOCK_DIR.mkdir(parents=True, exist_ok=True)
     for offset in range(span):
         domain_id = low + (start + offset) % span

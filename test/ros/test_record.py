@@ -243,9 +243,21 @@ def test_a_recorder_of_every_topic_counts_no_publisher_of_its_own(ros_context, r
     bag = BagWriter(tmp_path / "bag")
     recorder = RecorderNode(bag, None, context=ros_context)
     ros_executor.add_node(recorder)
+    # Its own publishers: rclpy's, and rcl's on /rosout.
+    own = Counter([p.topic_name for p in recorder.publishers] + ["/rosout"])
+
+    def alone() -> bool:  # the graph shows its own publishers on what it records, no other
+        return "/rosout" in recorder.subscriptions_by_topic and all(
+            recorder.count_publishers(topic) == own[topic]
+            for topic in recorder.subscriptions_by_topic)
+
     try:
-        assert spin_until(ros_executor, lambda: "/rosout" in recorder.subscriptions_by_topic,
-                          WAIT_SEC), "the recorder never took /rosout"
+        # A participant of an earlier test that was killed can linger in the domain for
+        # its lease (20 s): wait it out.
+        assert spin_until(ros_executor, alone, WAIT_SEC), "others publish: " + ", ".join(
+            f"{info.node_namespace}/{info.node_name} on {topic}"
+            for topic in recorder.subscriptions_by_topic
+            for info in recorder.get_publishers_info_by_topic(topic))
         assert recorder.publishers_left() == 0
     finally:
         recorder.destroy_node()
