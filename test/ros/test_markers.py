@@ -10,7 +10,7 @@ import pytest
 import yaml
 from builtin_interfaces.msg import Time
 from rclpy.executors import SingleThreadedExecutor
-from visualization_msgs.msg import Marker
+from visualization_msgs.msg import Marker, MarkerArray
 
 from ros_testing import spin_until
 from wolfhunt_ros.core.config import (
@@ -22,6 +22,9 @@ from wolfhunt_ros.core.config import (
 from wolfhunt_ros.core.coordinator import Coordinator
 from wolfhunt_ros.graph import build_graph
 from wolfhunt_ros.markers import ESCAPE_COLOUR, scene_markers
+from wolfhunt_ros.nodes import world as world_node
+from wolfhunt_ros.ros_common import topic_qos
+from wolfhunt_ros.topics import MARKERS
 
 WAIT_SEC = 120.0
 PAPER = load_scenario(default_scenario_path())
@@ -165,3 +168,30 @@ def test_each_prey_has_its_own_markers_and_each_pack_its_ring():
             0: Marker.DELETE, 1: Marker.ADD}
     assert {i: m.action for i, m in by_ns(found, "slots").items()} == {
         0: Marker.DELETE, 1: Marker.DELETE, 2: Marker.ADD, 3: Marker.ADD}
+
+
+@pytest.mark.parametrize("watched", [True, False], ids=["a subscriber", "none"])
+def test_the_world_draws_its_markers_only_while_someone_subscribes(ros_context, ros_node,
+                                                                  monkeypatch, watched):
+    drawn, received = [], []
+
+    def counted(*args, **kwargs):
+        drawn.append(True)
+        return scene_markers(*args, **kwargs)
+
+    monkeypatch.setattr(world_node, "scene_markers", counted)
+    viewer = ros_node("viewer")
+    if watched:
+        viewer.create_subscription(MarkerArray, MARKERS.name, received.append,
+                                   topic_qos(MARKERS))
+    graph = build_graph(ros_context, str(default_scenario_path()), 0, {"max_iterations": 3})
+    executor = SingleThreadedExecutor(context=ros_context)
+    try:
+        graph.add_to(executor)
+        executor.add_node(viewer)
+        assert spin_until(executor, lambda: graph.world.finished and (
+            bool(received) or not watched), WAIT_SEC), "no end, or no markers"
+    finally:
+        executor.shutdown(timeout_sec=5.0)
+        graph.destroy()
+    assert bool(drawn) == watched

@@ -140,7 +140,7 @@ STATUS = GraphTopic(
     "time the coordinator also takes the prey still hunted from it), users",
     qos_note="latched")
 MARKERS = GraphTopic(
-    "/wolfhunt/markers", "visualization_msgs/msg/MarkerArray", STREAM, "world",
+    "/wolfhunt/markers", "visualization_msgs/msg/MarkerArray", STREAM, _WORLD,
     "(RViz, Foxglove)")
 SCENARIO = GraphTopic(
     "/wolfhunt/scenario", "std_msgs/msg/String", LATCHED, "world",

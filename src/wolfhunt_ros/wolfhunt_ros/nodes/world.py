@@ -514,6 +514,9 @@ class WorldNode(Node):
             prey_positions=[point_msg(t) for t in world.targets]))
 
     def _publish_markers(self) -> None:
+        """The scene's markers, while anyone subscribes (volatile: no one else could get them)."""
+        if not self.marker_pub.get_subscription_count():
+            return
         world, packs = self.hunt.world, self.hunt.packs
         positions = [(float(p[0]), float(p[1])) for p in world.positions]
         roles: dict[str, Role] = {}
