@@ -145,6 +145,21 @@ def spin_until(
     return True
 
 
+def processes_mentioning(text: str) -> list[tuple[int, str]]:
+    """``(pid, command line)`` of live processes whose arguments contain ``text``."""
+    found = []
+    for entry in Path("/proc").iterdir():
+        if not entry.name.isdigit():
+            continue
+        try:
+            cmdline = (entry / "cmdline").read_bytes().replace(b"\0", b" ").decode()
+        except OSError:
+            continue
+        if text in cmdline and entry.name != str(os.getpid()):
+            found.append((int(entry.name), cmdline))
+    return found
+
+
 #: How long a demo may take to stop its processes after SIGINT (run_demo.sh escalates to
 #: SIGTERM and SIGKILL 5 s apart, the recorder last) before a test kills it.
 DEMO_STOP_SEC = 60.0

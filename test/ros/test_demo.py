@@ -16,7 +16,7 @@ import pytest
 import yaml
 from PIL import Image
 
-from ros_testing import reserved_domain_id, stop_demo, two_prey_config
+from ros_testing import processes_mentioning, reserved_domain_id, stop_demo, two_prey_config
 from wolfhunt_ros import launcher
 from wolfhunt_ros.bag import bag_counts, trace_from_bag
 from wolfhunt_ros.core.config import default_scenario_path, load_scenario, with_hunt_overrides
@@ -34,21 +34,6 @@ RUN_TIMEOUT_SEC = 300
 SUMMARY_SIZE = (1440, 1080)
 #: A hunt that cannot end by itself: nobody gets within a capture radius of 1 cm.
 ENDLESS = "capture: {radius: 0.01}\nmax_iterations: 100000\n"
-
-
-def processes_mentioning(text: str) -> list[tuple[int, str]]:
-    """``(pid, command line)`` of live processes whose arguments contain ``text``."""
-    found = []
-    for entry in Path("/proc").iterdir():
-        if not entry.name.isdigit():
-            continue
-        try:
-            cmdline = (entry / "cmdline").read_bytes().replace(b"\0", b" ").decode()
-        except OSError:
-            continue
-        if text in cmdline and entry.name != str(os.getpid()):
-            found.append((int(entry.name), cmdline))
-    return found
 
 
 def demo_env(domain_id: int) -> dict[str, str]:

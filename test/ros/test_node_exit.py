@@ -22,7 +22,13 @@ import pytest
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
 
-from ros_testing import SPIN_STEP_SEC, isolated_context, reserved_domain_id, stop_demo
+from ros_testing import (
+    SPIN_STEP_SEC,
+    isolated_context,
+    processes_mentioning,
+    reserved_domain_id,
+    stop_demo,
+)
 from wolfhunt_msgs.msg import RoleArray
 from wolfhunt_ros.core.config import default_scenario_path
 from wolfhunt_ros.launcher import RECORDER, RESPAWN_LIMIT, ExitPolicy
@@ -35,19 +41,6 @@ DEMO = REPO / "scripts" / "run_demo.sh"
 WAIT_SEC = 300
 #: No capture (radius 1 cm); long enough that the kill lands mid-hunt.
 ENDLESS = "capture: {radius: 0.01}\n"
-
-
-def processes_mentioning(text: str) -> list[str]:
-    found = []
-    for entry in Path("/proc").iterdir():
-        if entry.name.isdigit() and entry.name != str(os.getpid()):
-            try:
-                cmdline = (entry / "cmdline").read_bytes().replace(b"\0", b" ").decode()
-            except OSError:
-                continue
-            if text in cmdline:
-                found.append(cmdline)
-    return found
 
 
 def trace_lines(out: Path) -> int:

@@ -14,7 +14,7 @@ import subprocess
 import sys
 from pathlib import Path
 
-from ros_testing import ISOLATION_ENV, reserved_domain_id, stop_demo
+from ros_testing import ISOLATION_ENV, processes_mentioning, reserved_domain_id, stop_demo
 from wolfhunt_ros.core.config import default_scenario_path
 
 REPO = Path(__file__).resolve().parents[2]
@@ -23,19 +23,6 @@ STANDIN = REPO / "scripts" / "standin_world.py"
 #: Bounded waits, generous for a loaded 2-core machine.
 HUNT_SECONDS = 200
 WAIT_SEC = HUNT_SECONDS + 120
-
-
-def processes_mentioning(text: str) -> list[str]:
-    found = []
-    for entry in Path("/proc").iterdir():
-        if entry.name.isdigit() and entry.name != str(os.getpid()):
-            try:
-                cmdline = (entry / "cmdline").read_bytes().replace(b"\0", b" ").decode()
-            except OSError:
-                continue
-            if text in cmdline:
-                found.append(cmdline)
-    return found
 
 
 def test_the_stand_in_world_imports_nothing_of_wolfhunt():
