@@ -51,7 +51,7 @@ def test_distances_of_a_hand_made_trace(paper):
 def test_every_figure_renders_at_its_size_without_a_display(tmp_path, paper, hunt_trace,
                                                              monkeypatch):
     monkeypatch.delenv("DISPLAY", raising=False)
-    written = plot.render_all(plot.Hunt.from_trace(hunt_trace, paper), paper, tmp_path)
+    written = plot.render_all(plot.Hunt.from_trace(hunt_trace, paper), paper, tmp_path, 1)
     names = {p.name for p in written}
     assert names == {"trajectories.png", "best_cost.png", "distance_to_prey.png",
                      "distance_to_obstacles.png", "roles.png", "hunt.png", "hunt.gif"}
@@ -72,6 +72,31 @@ def test_the_cli_reads_a_run_folder(tmp_path, paper, hunt_trace):
     assert plot.main([str(tmp_path), "--no-gif"]) == 0
     assert (tmp_path / "plots" / "hunt.png").is_file()
     assert not (tmp_path / "plots" / "hunt.gif").exists()
+
+
+def test_the_summary_title_names_the_run_s_seed_only_when_it_is_known(paper):
+    hunt = plot.Hunt.from_trace([line(0, (13.0, 4.0), (10.0, 0.0)),
+                                 line(1, (10.0, 1.5), (10.0, 0.0))], paper)
+    assert plot.summary_title(hunt, 3) == "1 robots, seed 3: not captured after 1 iterations"
+    assert plot.summary_title(hunt, None) == "1 robots: not captured after 1 iterations"
+
+
+def test_the_seed_is_the_run_s_not_the_config_s(tmp_path, paper):
+    # A wolfhunt-sim --seed 3 trace of the paper's config (whose own seed is 0).
+    assert paper.seed == 0
+    trace = tmp_path / "trace.jsonl"
+    write_jsonl(trace, run(paper, 3).trace)
+    config = str(default_scenario_path())
+    assert plot.load_input(trace, config)[3] is None  # only the config: the seed is unknown
+    (tmp_path / "summary.json").write_text('{"seed": 3}')
+    assert plot.load_input(trace, config)[3] == 3  # the run's summary says it
+    (tmp_path / "summary.json").write_text("not JSON")
+    assert plot.load_input(trace, config)[3] is None
+    # A run folder: the scenario.yaml beside the trace is the run's own, with its seed.
+    (tmp_path / "summary.json").unlink()
+    (tmp_path / "scenario.yaml").write_text(
+        default_scenario_path().read_text(encoding="utf-8").replace("seed: 0", "seed: 3"))
+    assert plot.load_input(tmp_path, None)[3] == 3
 
 
 def test_a_trace_without_its_scenario_is_refused(tmp_path, hunt_trace, capsys):
@@ -122,7 +147,7 @@ def test_diff_drive_robots_are_drawn_as_arrows_along_their_headings(tmp_path, pa
     np.testing.assert_allclose(start.U, np.cos(hunt.headings[0]))
     np.testing.assert_allclose(start.V, np.sin(hunt.headings[0]))
     plot.plt.close(fig)
-    written = plot.render_all(hunt, scenario, tmp_path)
+    written = plot.render_all(hunt, scenario, tmp_path, 0)
     with Image.open(next(p for p in written if p.name == "hunt.gif")) as image:
         assert image.size == GIF_SIZE and image.n_frames == len(trace)
 
@@ -154,5 +179,5 @@ def test_a_two_prey_hunt_is_drawn(tmp_path):
     hunt = plot.Hunt.from_trace(result.trace, scenario)
     assert hunt.caught == tuple(p["capture_iteration"] for p in result.summary["prey"])
     assert hunt.captured == result.summary["captured"]
-    with Image.open(plot.summary_figure(hunt, scenario, tmp_path / "hunt.png")) as image:
+    with Image.open(plot.summary_figure(hunt, scenario, tmp_path / "hunt.png", 0)) as image:
         assert image.size == SUMMARY_SIZE

@@ -919,7 +919,8 @@ def _draw_when_told(go: Connection, parents: Connection, trace_path: Path,
 def _draw(trace_path: Path, scenario: Scenario, path: Path) -> None:
     from .plot import Hunt, summary_figure  # noqa: PLC0415 - matplotlib only when drawing
 
-    summary_figure(Hunt.from_trace(read_jsonl(trace_path), scenario), scenario, path)
+    summary_figure(Hunt.from_trace(read_jsonl(trace_path), scenario), scenario, path,
+                   scenario.seed)
 
 
 #: A ROS log line's wall-clock stamp and text: ``[INFO] [1797371906.37] [world]: ...``.

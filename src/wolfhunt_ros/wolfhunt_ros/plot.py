@@ -24,6 +24,7 @@ its scenario: ``--config``, else the ``scenario.yaml`` beside it.
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -289,14 +290,8 @@ def _save(fig: Figure, path: Path) -> Path:
     return path
 
 
-def summary_figure(hunt: Hunt, scenario: Scenario, path: Path) -> Path:
-    """``hunt.png``: trajectories, distance to the prey, to the obstacles, and roles."""
-    fig, axes = plt.subplots(2, 2, figsize=(FIGSIZE[0] * 1.5, FIGSIZE[1] * 1.5), dpi=DPI,
-                             layout="constrained")
-    draw_trajectories(axes[0, 0], hunt, scenario)
-    draw_distance_to_prey(axes[0, 1], hunt, scenario)
-    draw_distance_to_obstacles(axes[1, 0], hunt, scenario)
-    draw_roles(axes[1, 1], hunt)
+def summary_title(hunt: Hunt, seed: int | None) -> str:
+    """``hunt.png``'s title: the team, the prey, the run's ``seed`` if known, the outcome."""
     outcome = (f"captured at iteration {hunt.iterations[-1]}" if hunt.captured
                else f"not captured after {hunt.iterations[-1]} iterations")
     prey = ""
@@ -304,7 +299,22 @@ def summary_figure(hunt: Hunt, scenario: Scenario, path: Path) -> Path:
         prey = f", {len(hunt.caught)} prey"
         outcome += " (prey caught at iterations " + ", ".join(
             "-" if c is None else str(c) for c in hunt.caught) + ")"
-    fig.suptitle(f"{len(hunt.names)} robots{prey}, seed {scenario.seed}: {outcome}")
+    run = "" if seed is None else f", seed {seed}"
+    return f"{len(hunt.names)} robots{prey}{run}: {outcome}"
+
+
+def summary_figure(hunt: Hunt, scenario: Scenario, path: Path, seed: int | None) -> Path:
+    """``hunt.png``: trajectories, distance to the prey, to the obstacles, and roles.
+
+    ``seed`` is the run's (``None``: not known, and not in the title).
+    """
+    fig, axes = plt.subplots(2, 2, figsize=(FIGSIZE[0] * 1.5, FIGSIZE[1] * 1.5), dpi=DPI,
+                             layout="constrained")
+    draw_trajectories(axes[0, 0], hunt, scenario)
+    draw_distance_to_prey(axes[0, 1], hunt, scenario)
+    draw_distance_to_obstacles(axes[1, 0], hunt, scenario)
+    draw_roles(axes[1, 1], hunt)
+    fig.suptitle(summary_title(hunt, seed))
     return _save(fig, path)
 
 
@@ -360,8 +370,12 @@ def animate(hunt: Hunt, scenario: Scenario, path: Path, fps: int = 4) -> Path:
     return path
 
 
-def render_all(hunt: Hunt, scenario: Scenario, out: Path, gif: bool = True) -> list[Path]:
-    """Every figure of the module docstring, into ``out``; return the files written."""
+def render_all(hunt: Hunt, scenario: Scenario, out: Path, seed: int | None,
+               gif: bool = True) -> list[Path]:
+    """Every figure of the module docstring, into ``out``; return the files written.
+
+    ``seed`` is the run's, for ``hunt.png``'s title (``None``: not known).
+    """
     out.mkdir(parents=True, exist_ok=True)
     written = []
     for name, draw in (
@@ -374,7 +388,7 @@ def render_all(hunt: Hunt, scenario: Scenario, out: Path, gif: bool = True) -> l
         fig, ax = _figure()
         draw(ax)
         written.append(_save(fig, out / f"{name}.png"))
-    written.append(summary_figure(hunt, scenario, out / "hunt.png"))
+    written.append(summary_figure(hunt, scenario, out / "hunt.png", seed))
     if gif:
         written.append(animate(hunt, scenario, out / "hunt.gif"))
     return written
@@ -387,16 +401,33 @@ def scenario_of_bag(path: Path) -> Scenario | None:
     return None
 
 
-def load_input(path: Path, config: str | None) -> tuple[Hunt, Scenario, Path]:
-    """The hunt and scenario of a bag, a trace file or a run folder, and where plots go."""
+def summary_seed(path: Path) -> int | None:
+    """The ``seed`` of the run summary at ``path`` (``None``: no such file, or no seed in it)."""
+    try:
+        seed = json.loads(path.read_text(encoding="utf-8")).get("seed")
+    except (OSError, ValueError, AttributeError):
+        return None
+    return seed if isinstance(seed, int) else None
+
+
+def load_input(path: Path, config: str | None) -> tuple[Hunt, Scenario, Path, int | None]:
+    """The hunt and scenario of a bag, a trace file or a run folder, where plots go, and its seed.
+
+    The seed is the run's: its summary's (``summary.json`` beside a trace, as in a run
+    folder), else that of the scenario the run recorded (the bag's, or the ``scenario.yaml``
+    beside a trace); ``None`` when only ``--config`` tells the scenario, whose seed need not
+    be the run's (``wolfhunt-sim --seed``).
+    """
     if path.is_dir() and (path / "trace.jsonl").is_file():  # a run folder
         path = path / "trace.jsonl"
     if path.is_dir():
         trace = trace_from_bag(path)
-        scenario = load_scenario(config) if config else scenario_of_bag(path)
+        recorded = scenario_of_bag(path)
+        scenario = load_scenario(config) if config else recorded
         if scenario is None:
             raise ConfigError("--config", f"the bag {path} has no {SCENARIO.name} message",
                               "the scenario YAML of the recorded run")
+        seed = None if recorded is None else recorded.seed
     else:
         if not path.is_file():
             raise ConfigError("INPUT", f"{path} does not exist",
@@ -406,6 +437,9 @@ def load_input(path: Path, config: str | None) -> tuple[Hunt, Scenario, Path]:
             raise ConfigError("--config", f"no scenario.yaml beside {path}",
                               "the scenario YAML the trace was run with")
         scenario = load_scenario(config or beside)
+        seed = summary_seed(path.parent / "summary.json")
+        if seed is None and config is None:
+            seed = scenario.seed
         try:
             trace = read_jsonl(path)
         except (OSError, ValueError) as exc:
@@ -418,7 +452,7 @@ def load_input(path: Path, config: str | None) -> tuple[Hunt, Scenario, Path]:
                           f"({type(exc).__name__}: {exc})",
                           "a trace of wolfhunt-sim --trace or run_demo.sh, with lines of "
                           "iteration, target and robots") from None
-    return hunt, scenario, path.parent / "plots"
+    return hunt, scenario, path.parent / "plots", seed
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -432,10 +466,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--no-gif", action="store_true", help="skip the animation")
     args = parser.parse_args(argv)
     try:
-        hunt, scenario, beside = load_input(Path(args.input), args.config)
+        hunt, scenario, beside, seed = load_input(Path(args.input), args.config)
         out = Path(args.out) if args.out else beside
         try:
-            written = render_all(hunt, scenario, out, gif=not args.no_gif)
+            written = render_all(hunt, scenario, out, seed, gif=not args.no_gif)
         except OSError as exc:
             raise ConfigError("--out", f"{out} cannot be written ({exc.strerror})",
                               "a writable folder") from None
