@@ -3,10 +3,14 @@
 from __future__ import annotations
 
 import dataclasses
+import threading
 
 import pytest
 import yaml
+from rclpy.duration import Duration
 from rclpy.executors import SingleThreadedExecutor
+from rclpy.qos import QoSProfile, ReliabilityPolicy
+from std_msgs.msg import String
 
 from ros_testing import spin_until, two_prey_config
 from wolfhunt_ros.core.config import (
@@ -19,9 +23,11 @@ from wolfhunt_ros.core.config import (
 from wolfhunt_ros.core.engine import run
 from wolfhunt_ros.core.io import read_jsonl
 from wolfhunt_ros.graph import build_graph
+from wolfhunt_ros.ros_common import NodeExecutor
 
 #: Bounded waits, generous for a loaded 2-core machine; a slow machine only waits longer.
 HUNT_TIMEOUT_SEC = 300.0
+RELIABLE = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
 
 
 def hunt(context, config, seed, tmp_path, robots=None, **world_params):
@@ -109,6 +115,56 @@ def test_realtime_runs_at_the_control_rate_and_a_silent_robot_stops(ros_context,
     # Every tick expects an answer from each of the four robots; robot_4's never comes.
     assert counts["answers"] == 4 * counts["steps"] > 0
     assert counts["steps"] <= counts["late"] <= counts["answers"]
+
+
+def test_realtime_ticks_are_taken_by_the_executor_not_by_the_ticks_thread(ros_context,
+                                                                          tmp_path):
+    # The world's thread only says when a tick is due; the executor that takes the
+    # commands takes the tick, after the messages that came before it (the next test).
+    graph = build_graph(ros_context, str(default_scenario_path()), 0,
+                        {"mode": "realtime", "max_iterations": 2, "start_timeout": 1.0})
+    executor = NodeExecutor(context=ros_context)
+    ticks = []
+    advance = graph.world._advance
+
+    def recorded() -> None:
+        ticks.append(threading.current_thread())
+        advance()
+
+    graph.world._advance = recorded
+    try:
+        graph.add_to(executor)
+        assert spin_until(executor, lambda: graph.world.finished, HUNT_TIMEOUT_SEC)
+    finally:
+        executor.shutdown(timeout_sec=5.0)
+        graph.destroy()
+    assert len(ticks) == graph.world.hunt.world.step + 1 > 1  # every step, and the end
+    assert set(ticks) == {threading.current_thread()}
+
+
+def test_the_events_executor_takes_a_task_after_the_messages_that_came_before_it(
+        ros_context, ros_node):
+    node = ros_node("fifo")
+    executor = NodeExecutor(context=ros_context)
+    executor.add_node(node)
+    taken = []
+    publisher = node.create_publisher(String, "/fifo", RELIABLE)
+    node.create_subscription(String, "/fifo", lambda m: taken.append(m.data), RELIABLE)
+    try:
+        # the executor takes the subscription's messages once it has taken one
+        publisher.publish(String(data="first"))
+        assert spin_until(executor, lambda: taken == ["first"], 30.0)
+        taken.clear()
+        for k in range(3):
+            publisher.publish(String(data=f"before {k}"))
+        # in the node's reader (acknowledged), not yet taken: the executor is not spun
+        assert publisher.wait_for_all_acked(Duration(seconds=30))
+        executor.create_task(lambda: taken.append("task"))
+        publisher.publish(String(data="after"))
+        assert spin_until(executor, lambda: len(taken) == 5, 30.0)
+    finally:
+        executor.shutdown(timeout_sec=5.0)
+    assert taken == ["before 0", "before 1", "before 2", "task", "after"]
 
 
 @pytest.mark.parametrize(("strategy", "scene"), [("paper", 0), ("encircle", 1)])

@@ -16,12 +16,13 @@ prey, come from the hunters' ``/<robot>/decision``.
   :class:`~wolfhunt_ros.core.pacing.LockstepPacer`.
 * **realtime**: a tick at the control rate integrates the newest ``cmd_vel`` of each
   robot; a command older than ``command_timeout`` seconds counts as zero (the robot
-  stops). The ticks run in a thread of their own on absolute deadlines
-  (:class:`~wolfhunt_ros.core.pacing.TickSchedule`), not on an executor timer, so that
-  neither the callbacks nor the executor's timer handling make them uneven; a lock keeps
-  the callbacks out of a tick. At each tick a robot from which no ``cmd_vel`` came since
-  the previous tick's poses counts as late; the count and the tick intervals are logged
-  when the hunt is over.
+  stops). A thread of its own says when a tick is due, on absolute deadlines
+  (:class:`~wolfhunt_ros.core.pacing.TickSchedule`), not an executor timer, whose handling
+  would make them uneven; the executor takes the tick (a task the thread gives it) after
+  every message that reached the world before it, so a command that came in time is applied
+  even when the executor has not yet taken it. At each tick a robot from which no
+  ``cmd_vel`` came since the previous tick's poses counts as late; the count and the tick
+  intervals are logged when the hunt is over.
 
 On each decision step it publishes the hunt status and the scene markers (under the
 ``encircle`` strategy with each pack's newest ring the coordinator published on
@@ -42,8 +43,7 @@ import sys
 import threading
 import time
 from collections import deque
-from collections.abc import Callable
-from typing import Any, Concatenate, ParamSpec, TypeVar
+from typing import Any
 
 import numpy as np
 import yaml
@@ -144,26 +144,11 @@ WORLD_PARAMS = (
 )
 
 
-P = ParamSpec("P")
-R = TypeVar("R")
-
-
-def _locked(method: Callable[Concatenate[WorldNode, P], R]
-            ) -> Callable[Concatenate[WorldNode, P], R]:
-    """Run a callback of the world under its lock (real time: never within a tick)."""
-    @functools.wraps(method)
-    def locked(self: WorldNode, *args: P.args, **kwargs: P.kwargs) -> R:
-        with self.lock:
-            return method(self, *args, **kwargs)
-    return locked
-
-
 class WorldNode(Node):
     """A thin adapter around the core's :class:`~wolfhunt_ros.core.engine.Hunt`."""
 
     def __init__(self, **kwargs: Any) -> None:
         super().__init__("world", **kwargs)
-        self.lock = threading.Lock()  # real time: the ticks' thread against the callbacks
         self.finished = False
         self.exit_code = 0
         self.values = declare_parameters(self, WORLD_PARAMS)
@@ -233,6 +218,7 @@ class WorldNode(Node):
         self.create_timer(0.02, self._on_watchdog)
         self.ticks = TickSchedule(self.scenario.control_period, time.monotonic)
         self._stop_ticks = threading.Event()
+        self._ticked = threading.Event()
         self._tick_thread = None if self.lockstep else threading.Thread(
             target=self._tick_loop, name="world-ticks", daemon=True)
         if self._tick_thread is not None:
@@ -245,7 +231,6 @@ class WorldNode(Node):
 
     # -- inputs -------------------------------------------------------------------------
 
-    @_locked
     def _on_cmd_vel(self, name: str, msg: Twist) -> None:
         if not self.guard.accepts(ROBOT_CMD_VEL.of(name), twist_problem("cmd_vel", msg)):
             return
@@ -256,7 +241,6 @@ class WorldNode(Node):
         elif self.started and not self.finished and self.pacer.on_velocity(name, command):
             self._advance_if_complete()
 
-    @_locked
     def _on_decision(self, msg: HunterDecision) -> None:
         if not self.guard.accepts(ROBOT_DECISION.of(msg.robot),
                                   decision_problem(msg, self.scenario)):
@@ -271,7 +255,6 @@ class WorldNode(Node):
                                        "step")
             self._advance_if_complete()
 
-    @_locked
     def _on_roles(self, msg: RoleArray) -> None:
         if self.guard.accepts(ROLES.name, roles_problem(msg, self.scenario)):
             pack = pack_roles_from_msg(msg)
@@ -281,13 +264,11 @@ class WorldNode(Node):
                 self.rings[pack.prey] = pack.roles.ring
             self.roles_heard.append((msg.iteration, time.monotonic()))
 
-    @_locked
     def _on_recorder_ready(self, msg: String) -> None:
         if msg.data == self.values["wait_for_recorder"] and not self.recorder_ready:
             self.get_logger().info(f"the recorder of {msg.data} is ready")
             self.recorder_ready = True
 
-    @_locked
     def _on_target_cmd(self, msg: Twist) -> None:
         if not self.guard.accepts(TARGET_CMD_VEL.name, twist_problem("cmd_vel", msg)):
             return
@@ -320,7 +301,6 @@ class WorldNode(Node):
                 self.clock_pub, self.step_pub, self.status_pub, self.marker_pub,
                 self.scenario_pub]
 
-    @_locked
     def _on_watchdog(self) -> None:
         if self.finished:
             return
@@ -357,16 +337,27 @@ class WorldNode(Node):
             self._advance()
 
     def _tick_loop(self) -> None:
-        """Real time: take each tick when it is due, until the hunt is over."""
+        """Real time: have the executor take each tick when it is due, until the hunt is over.
+
+        The tick is a task of the node's executor, which takes it after the messages that
+        came before it (the events executor takes its events in the order they came).
+        """
         while not self._stop_ticks.is_set() and not self.finished:
-            wait = self.ticks.wait()
-            if wait is None or wait > 0.0:
-                self._stop_ticks.wait(0.01 if wait is None else wait)
+            wait, executor = self.ticks.wait(), self.executor
+            if wait is None or wait > 0.0 or executor is None:  # None: not spun (yet)
+                self._stop_ticks.wait(0.01 if wait is None or executor is None else wait)
                 continue
-            with self.lock:
-                if not self.finished:
-                    self._advance()
+            self._ticked.clear()
+            executor.create_task(self._on_tick)
+            while not self._ticked.wait(0.01):
+                if self._stop_ticks.is_set():
+                    return
             self.ticks.ticked()
+
+    def _on_tick(self) -> None:
+        if not self.finished:
+            self._advance()
+        self._ticked.set()
 
     # -- the step -----------------------------------------------------------------------
 
