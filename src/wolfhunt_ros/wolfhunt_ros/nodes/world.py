@@ -17,12 +17,15 @@ prey, come from the hunters' ``/<robot>/decision``.
 * **realtime**: a tick at the control rate integrates the newest ``cmd_vel`` of each
   robot; a command older than ``command_timeout`` seconds counts as zero (the robot
   stops). A thread of its own says when a tick is due, on absolute deadlines
-  (:class:`~wolfhunt_ros.core.pacing.TickSchedule`), not an executor timer, whose handling
-  would make them uneven; the executor takes the tick (a task the thread gives it) after
-  every message that reached the world before it, so a command that came in time is applied
-  even when the executor has not yet taken it. At each tick a robot from which no
+  (:class:`~wolfhunt_ros.core.pacing.TickSchedule`), so the rate does not drift; the node's
+  executor takes the tick, a task the thread gives it. The ``EventsExecutor`` a node
+  process spins (``ros_common.NodeExecutor``) takes its events in the order they came, so
+  the tick comes after every message that reached the world before it: a command that came
+  in time is applied even when the executor had not yet taken it. (rclpy's Python
+  executors take tasks first; the world must be spun by one thread, as the callbacks and
+  the ticks share its state without a lock.) At each tick a robot from which no
   ``cmd_vel`` came since the previous tick's poses counts as late; the count and the tick
-  intervals are logged when the hunt is over.
+  intervals (the time between ticks taken) are logged when the hunt is over.
 
 On each decision step it publishes the hunt status and the scene markers (under the
 ``encircle`` strategy with each pack's newest ring the coordinator published on
@@ -344,18 +347,21 @@ class WorldNode(Node):
         """
         while not self._stop_ticks.is_set() and not self.finished:
             wait, executor = self.ticks.wait(), self.executor
-            if wait is None or wait > 0.0 or executor is None:  # None: not spun (yet)
+            if wait is None or wait > 0.0 or executor is None:  # None: in no executor
                 self._stop_ticks.wait(0.01 if wait is None or executor is None else wait)
                 continue
             self._ticked.clear()
-            executor.create_task(self._on_tick)
+            try:
+                executor.create_task(self._on_tick)
+            except (AttributeError, RuntimeError):  # rclpy's Python executor, shut down
+                return
             while not self._ticked.wait(0.01):
                 if self._stop_ticks.is_set():
                     return
             self.ticks.ticked()
 
     def _on_tick(self) -> None:
-        if not self.finished:
+        if not self.finished and not self._stop_ticks.is_set():  # not once destroyed
             self._advance()
         self._ticked.set()
 
