@@ -347,8 +347,11 @@ class WorldNode(Node):
         """
         while not self._stop_ticks.is_set() and not self.finished:
             wait, executor = self.ticks.wait(), self.executor
-            if wait is None or wait > 0.0 or executor is None:  # None: in no executor
-                self._stop_ticks.wait(0.01 if wait is None or executor is None else wait)
+            if wait is None or executor is None:  # not started, or in no executor yet
+                self._stop_ticks.wait(0.01)
+                continue
+            if wait > 0.0:
+                self._stop_ticks.wait(wait)
                 continue
             self._ticked.clear()
             try:
