@@ -43,23 +43,23 @@ run() {  # run NAME COMMAND...: run one benchmark, its log in $OUT/NAME.log
 }
 
 if [[ ${#QUICK[@]} -gt 0 ]]; then
-    run core python "$REPO/scripts/bench_core.py" --iterations 3 --runs 10 --out "$OUT/core.json"
+    run core python "$REPO/scripts/bench/bench_core.py" --iterations 3 --runs 10 --out "$OUT/core.json"
 else
-    run core python "$REPO/scripts/bench_core.py" --out "$OUT/core.json"
+    run core python "$REPO/scripts/bench/bench_core.py" --out "$OUT/core.json"
 fi
 # The demo before the graph: its 32 real-time hunters leave a loaded machine behind.
-run demo python "$REPO/scripts/bench_demo.py" "${QUICK[@]}" --out "$OUT/demo.json"
-run graph python "$REPO/scripts/bench_graph.py" "${QUICK[@]}" --out "$OUT/graph.json"
-run worlds python "$REPO/scripts/bench_worlds.py" "${QUICK[@]}" --out "$OUT/worlds.json"
-run crowd python "$REPO/scripts/crowd_stress.py" "${QUICK[@]}" --out "$OUT/crowd.json"
-run play python "$REPO/scripts/bench_play.py" "${QUICK[@]}" --out "$OUT/play"
+run demo python "$REPO/scripts/bench/bench_demo.py" "${QUICK[@]}" --out "$OUT/demo.json"
+run graph python "$REPO/scripts/bench/bench_graph.py" "${QUICK[@]}" --out "$OUT/graph.json"
+run worlds python "$REPO/scripts/bench/bench_worlds.py" "${QUICK[@]}" --out "$OUT/worlds.json"
+run crowd python "$REPO/scripts/stress/crowd_stress.py" "${QUICK[@]}" --out "$OUT/crowd.json"
+run play python "$REPO/scripts/bench/bench_play.py" "${QUICK[@]}" --out "$OUT/play"
 if [[ ${#QUICK[@]} -gt 0 ]]; then
-    run soak python "$REPO/scripts/soak.py" --iterations 30 --realtime-seconds 5 --sample 1 \
+    run soak python "$REPO/scripts/bench/soak.py" --iterations 30 --realtime-seconds 5 --sample 1 \
         --out "$OUT/soak"
 else
-    run soak python "$REPO/scripts/soak.py" --iterations 2000 --realtime-seconds 60 \
+    run soak python "$REPO/scripts/bench/soak.py" --iterations 2000 --realtime-seconds 60 \
         --out "$OUT/soak"
 fi
 echo
-python "$REPO/scripts/bench_targets.py" "$OUT"
+python "$REPO/scripts/bench/bench_targets.py" "$OUT"
 echo "bench.sh: results in $OUT (each benchmark's log lines in NAME.log)"

@@ -11,4 +11,4 @@ REPO="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 "$REPO/scripts/setup.sh"
 # shellcheck source=scripts/env.sh
 source "$REPO/scripts/env.sh"
-exec python -m wolfhunt_ros.launcher "$@"
+exec python -m wolfhunt_ros.launch.demo "$@"

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Run the whole test suite: set the workspace up if needed (scripts/setup.sh is idempotent
 # and takes about a second when nothing changed), then pytest from the repository root.
-# Extra arguments go to pytest, e.g. `./scripts/test.sh -m "not slow" -x test/ros`.
+# Extra arguments go to pytest, e.g. `./scripts/test.sh -m "not slow" -x test/nodes`.
 # Exits with pytest's exit code.
 set -euo pipefail
 

@@ -22,14 +22,14 @@ CONFIG_FILES = (
 # One console script per executable; `ros2 run wolfhunt_ros <name>` finds them in
 # lib/wolfhunt_ros (see setup.cfg).
 CONSOLE_SCRIPTS = [
-    "wolfhunt-sim = wolfhunt_ros.sim_cli:main",
-    "wolfhunt-experiments = wolfhunt_ros.experiments:main",
-    "wolfhunt-demo = wolfhunt_ros.launcher:main",
-    "wolfhunt-record = wolfhunt_ros.record:main",
-    "wolfhunt-echo = wolfhunt_ros.echo:main",
-    "wolfhunt-plot = wolfhunt_ros.plot:main",
-    "wolfhunt-view = wolfhunt_ros.view:main",
-    "wolfhunt-bag = wolfhunt_ros.bag_tool:main",
+    "wolfhunt-sim = wolfhunt_ros.tools.sim:main",
+    "wolfhunt-experiments = wolfhunt_ros.study.experiments:main",
+    "wolfhunt-demo = wolfhunt_ros.launch.demo:main",
+    "wolfhunt-record = wolfhunt_ros.tools.record:main",
+    "wolfhunt-echo = wolfhunt_ros.tools.echo:main",
+    "wolfhunt-plot = wolfhunt_ros.tools.plot:main",
+    "wolfhunt-view = wolfhunt_ros.tools.view:main",
+    "wolfhunt-bag = wolfhunt_ros.tools.bag:main",
     "world = wolfhunt_ros.nodes.world:main",
     "coordinator = wolfhunt_ros.nodes.coordinator:main",
     "hunter = wolfhunt_ros.nodes.hunter:main",

@@ -7,7 +7,6 @@ import copy
 import pytest
 import yaml
 
-from wolfhunt_ros import sim_cli
 from wolfhunt_ros.core.config import (
     ConfigError,
     default_scenario_path,
@@ -16,6 +15,7 @@ from wolfhunt_ros.core.config import (
     scenario_to_dict,
     with_drive,
 )
+from wolfhunt_ros.tools import sim as sim_cli
 
 
 @pytest.fixture(scope="module")

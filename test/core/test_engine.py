@@ -11,7 +11,6 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from wolfhunt_ros import sim_cli
 from wolfhunt_ros.core.config import (
     default_scenario_path,
     load_scenario,
@@ -26,6 +25,7 @@ from wolfhunt_ros.core.io import read_jsonl
 from wolfhunt_ros.core.packs import Packs
 from wolfhunt_ros.core.rng import DecisionStream
 from wolfhunt_ros.core.wsa import Behaviour, Decision, Role, RoleState
+from wolfhunt_ros.tools import sim as sim_cli
 
 SUMMARY_KEYS = {"captured", "capture_iteration", "capture_position", "iterations",
                 "min_obstacle_clearance", "min_robot_separation", "collisions",

@@ -93,7 +93,7 @@ def crowd_scene(n_robots: int, n_obstacles: int, seed: int = 1,
     """The core benchmark's scene for ``n_robots``: the workspace grows with the crowd.
 
     A :func:`random_scenario` of side ``20 x max(1, sqrt(n_robots / 8))`` with obstacles of
-    radius 0.3-0.6 (``scripts/bench_core.py``, ``scripts/crowd_stress.py``).
+    radius 0.3-0.6 (``scripts/bench/bench_core.py``, ``scripts/stress/crowd_stress.py``).
     """
     size = 20.0 * max(1.0, (n_robots / 8) ** 0.5)
     return random_scenario(seed, n_robots, n_obstacles, size=size, obstacle_radius=(0.3, 0.6),

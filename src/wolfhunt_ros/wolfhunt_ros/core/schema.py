@@ -5,8 +5,8 @@ unit and the reason for its default. The scenario's sections declare their field
 :func:`param`, which keeps the :class:`Param` in the field's metadata
 (:func:`params_of` reads them back); the nodes declare their ROS parameters as
 :class:`Param` values, and their ROS descriptors are made from them
-(:func:`wolfhunt_ros.ros_common.descriptor`). The docs' tables are printed from the same
-objects (:mod:`wolfhunt_ros.doc_tables`).
+(:func:`wolfhunt_ros.graph.support.descriptor`). The docs' tables are printed from the same
+objects (:mod:`wolfhunt_ros.tools.doc_tables`).
 """
 
 from __future__ import annotations

@@ -31,13 +31,13 @@ from rclpy.node import Node
 
 from wolfhunt_msgs.msg import HuntStatus, RoleArray, Step
 
-from ..convert import hunted_of, role_array_msg, status_problem, step_problem
 from ..core.coordinator import Coordinator
 from ..core.pacing import StepInbox, fresh
 from ..core.types import Array, Point
 from ..core.world import prey_name
 from ..core.wsa import convergence_distance
-from ..ros_common import (
+from ..graph.convert import hunted_of, role_array_msg, status_problem, step_problem
+from ..graph.support import (
     BRAIN_PARAMS,
     COMMON_PARAMS,
     InputGuard,
@@ -47,7 +47,7 @@ from ..ros_common import (
     subscribe_poses,
     topic_qos,
 )
-from ..topics import ROLES, STATUS, STEP
+from ..graph.topics import ROLES, STATUS, STEP
 
 
 class CoordinatorNode(Node):

@@ -42,14 +42,6 @@ from rclpy.node import Node
 
 from wolfhunt_msgs.msg import HunterDecision, HuntStatus, RoleArray, Step
 
-from ..convert import (
-    decision_msg,
-    pack_roles_from_msg,
-    roles_problem,
-    sim_time,
-    step_problem,
-    twist_msg,
-)
 from ..core.drive import twist_fields
 from ..core.hunter import HunterBrain
 from ..core.pacing import DecisionClock, LockstepRoles, OwnRoles, StepInbox, StepInput
@@ -58,7 +50,15 @@ from ..core.schema import Bound, Param
 from ..core.types import Point
 from ..core.world import prey_name
 from ..core.wsa import Decision
-from ..ros_common import (
+from ..graph.convert import (
+    decision_msg,
+    pack_roles_from_msg,
+    roles_problem,
+    sim_time,
+    step_problem,
+    twist_msg,
+)
+from ..graph.support import (
     BRAIN_PARAMS,
     COMMON_PARAMS,
     InputGuard,
@@ -69,7 +69,7 @@ from ..ros_common import (
     subscribe_poses,
     topic_qos,
 )
-from ..topics import ROBOT_CMD_VEL, ROBOT_DECISION, ROLES, STATUS, STEP
+from ..graph.topics import ROBOT_CMD_VEL, ROBOT_DECISION, ROLES, STATUS, STEP
 
 HUNTER_PARAMS = (
     *COMMON_PARAMS,

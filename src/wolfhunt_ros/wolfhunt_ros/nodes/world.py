@@ -59,7 +59,19 @@ from visualization_msgs.msg import MarkerArray
 
 from wolfhunt_msgs.msg import HunterDecision, HuntStatus, RoleArray, Step
 
-from ..convert import (
+from ..core.config import scenario_to_dict
+from ..core.coordinator import reported_packs
+from ..core.drive import command_from_twist, twist_fields
+from ..core.engine import Hunt
+from ..core.io import JsonlStream, write_json
+from ..core.pacing import LockstepPacer, Outages, TickSchedule
+from ..core.packs import Reported
+from ..core.schema import Bound, Param
+from ..core.trace import TraceLine
+from ..core.types import Point, Ring
+from ..core.world import prey_name
+from ..core.wsa import Role
+from ..graph.convert import (
     IDENTITY,
     decision_from_msg,
     decision_problem,
@@ -75,20 +87,8 @@ from ..convert import (
     twist_fields_of,
     twist_problem,
 )
-from ..core.config import scenario_to_dict
-from ..core.coordinator import reported_packs
-from ..core.drive import command_from_twist, twist_fields
-from ..core.engine import Hunt
-from ..core.io import JsonlStream, write_json
-from ..core.pacing import LockstepPacer, Outages, TickSchedule
-from ..core.packs import Reported
-from ..core.schema import Bound, Param
-from ..core.trace import TraceLine
-from ..core.types import Point, Ring
-from ..core.world import prey_name
-from ..core.wsa import Role
-from ..markers import scene_markers
-from ..ros_common import (
+from ..graph.markers import scene_markers
+from ..graph.support import (
     COMMON_PARAMS,
     InputGuard,
     ParameterError,
@@ -97,7 +97,7 @@ from ..ros_common import (
     scenario_from_params,
     topic_qos,
 )
-from ..topics import (
+from ..graph.topics import (
     CLOCK,
     MARKERS,
     PREY_ODOM,

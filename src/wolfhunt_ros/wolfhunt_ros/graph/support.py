@@ -1,0 +1,398 @@
+"""What the nodes share: topic names, QoS profiles, parameter declaration, ``main()``."""
+
+from __future__ import annotations
+
+import importlib
+import signal
+import sys
+import time
+from collections import Counter
+from collections.abc import Callable, Sequence
+from types import FrameType
+from typing import Any
+
+import rclpy
+from rcl_interfaces.msg import (
+    FloatingPointRange,
+    IntegerRange,
+    ParameterDescriptor,
+    ParameterType,
+    SetParametersResult,
+)
+from rclpy.context import Context
+from rclpy.duration import Duration
+from rclpy.exceptions import (
+    InvalidParameterTypeException,
+    InvalidParameterValueException,
+    InvalidTopicNameException,
+)
+from rclpy.executors import Executor, ExternalShutdownException
+from rclpy.experimental import EventsExecutor
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.serialization import deserialize_message
+from rclpy.topic_endpoint_info import TopicEndpointInfo
+from rclpy.validate_topic_name import validate_topic_name
+
+from ..core.config import (
+    MAX_ITERATIONS_BOUND,
+    SEED_BOUND,
+    ConfigError,
+    Scenario,
+    load_with_overrides,
+)
+from ..core.schema import Bound, Param
+from ..core.types import Point
+from ..core.world import prey_name
+from .convert import POSE_TYPES, pose_from_cdr, pose_of, pose_problem, step_of
+from .topics import (
+    COMMANDS,
+    DECISIONS,
+    LATCHED,
+    PREY_POSE,
+    ROBOT_POSE,
+    SENSOR,
+    STREAM,
+    GraphTopic,
+    QosSpec,
+)
+
+#: Longest wait of a finishing node for its last messages to be acknowledged.
+FLUSH_SEC = 2.0
+
+#: The executor a node process spins (:func:`run_node`). rclpy's EventsExecutor dispatches
+#: from C++ instead of rebuilding a wait set in Python at every ``spin_once``, so a
+#: lockstep step takes less time and CPU than with the SingleThreadedExecutor.
+NodeExecutor = EventsExecutor
+
+
+
+def qos_profile(spec: QosSpec, prey_count: int = 1) -> QoSProfile:
+    """The rclpy profile of ``spec`` (the topics' QoS, declared in :mod:`.topics`)."""
+    return QoSProfile(
+        history=HistoryPolicy.KEEP_LAST, depth=spec.depth_for(prey_count),
+        reliability=(ReliabilityPolicy.RELIABLE if spec.reliable
+                     else ReliabilityPolicy.BEST_EFFORT),
+        durability=(DurabilityPolicy.TRANSIENT_LOCAL if spec.transient_local
+                    else DurabilityPolicy.VOLATILE))
+
+
+def topic_qos(topic: GraphTopic, prey_count: int = 1) -> QoSProfile:
+    """The profile a graph topic is published and subscribed with, in a hunt of that many prey."""
+    return qos_profile(topic.qos, prey_count)
+
+
+#: The profiles of :mod:`.topics`, for endpoints that are not of a declared graph topic.
+STREAM_QOS = qos_profile(STREAM)
+DECISION_QOS = qos_profile(DECISIONS)
+LATCHED_QOS = qos_profile(LATCHED)
+COMMAND_QOS = qos_profile(COMMANDS)
+SENSOR_QOS = qos_profile(SENSOR)
+CLOCK_QOS = SENSOR_QOS
+
+
+def message_class(msgtype: str) -> Any:
+    """The Python class of ``pkg/msg/Name`` (or ``pkg/Name``).
+
+    :raises ImportError: the type is malformed or not installed; the message says which.
+    """
+    parts = msgtype.split("/")
+    if len(parts) == 2:
+        parts.insert(1, "msg")
+    if len(parts) != 3 or parts[1] != "msg" or not all(parts):
+        raise ImportError(f"{msgtype!r} is not a message type name; expected pkg/msg/Name")
+    package, _, name = parts
+    try:
+        return getattr(importlib.import_module(f"{package}.msg"), name)
+    except (ImportError, AttributeError):
+        raise ImportError(f"message type {package}/msg/{name} is not installed") from None
+
+
+def topic_name_problem(name: str) -> str | None:
+    """Why ``name`` is not a valid ROS topic name, or ``None``."""
+    try:
+        validate_topic_name(name)
+    except InvalidTopicNameException as exc:
+        reason = str(exc).splitlines()[0].removeprefix("Invalid topic name: ").rstrip(":")
+        return f"topic {name!r} is not a valid topic name: {reason}"
+    return None
+
+
+def adapted_qos(infos: Sequence[TopicEndpointInfo], depth: int) -> QoSProfile:
+    """A subscription QoS that every publisher in ``infos`` is compatible with."""
+    reliable = bool(infos) and all(
+        i.qos_profile.reliability == ReliabilityPolicy.RELIABLE for i in infos)
+    latched = bool(infos) and all(
+        i.qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL for i in infos)
+    return QoSProfile(
+        history=HistoryPolicy.KEEP_LAST, depth=depth,
+        reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT,
+        durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE)
+
+
+class InputGuard:
+    """Counts the messages a node rejects, and warns of them (throttled)."""
+
+    def __init__(self, node: Node, throttle_sec: float = 5.0) -> None:
+        self.node = node
+        self.throttle_sec = throttle_sec
+        self.rejected: Counter[str] = Counter()
+
+    def accepts(self, topic: str, problem: str | None) -> bool:
+        """Tell whether a message on ``topic`` with ``problem`` (or ``None``) may be used."""
+        if problem is None:
+            return True
+        self.rejected[topic] += 1
+        self.node.get_logger().warn(
+            f"rejected a message on {topic}: {problem} ({self.rejected[topic]} so far)",
+            throttle_duration_sec=self.throttle_sec)
+        return False
+
+
+def descriptor(spec: Param) -> ParameterDescriptor:
+    """The ROS descriptor of a node's parameter ``spec``, announced to ROS tools.
+
+    A number's range becomes the descriptor's (ROS ranges are closed: an open end is not
+    allowed here), so that rclpy itself refuses a wrong type, NaN, infinity or a value out
+    of range; :meth:`Param.problem` checks a string's choices.
+    """
+    allowed = f" One of: {', '.join(spec.choices)}." if spec.choices else ""
+    result = ParameterDescriptor(name=spec.name, description=spec.description + allowed,
+                                 read_only=spec.read_only)
+    bound = spec.bound
+    if bound is None or isinstance(spec.default, bool):
+        return result
+    if bound.low is None or bound.low_open or bound.high_open:
+        raise ValueError(f"parameter {spec.name}: a ROS range is closed, with a low end; "
+                         f"got {bound.describe()}")
+    if spec.integer:
+        result.type = ParameterType.PARAMETER_INTEGER
+        result.integer_range = [IntegerRange(
+            from_value=int(bound.low),
+            to_value=int(bound.high if bound.high is not None else 2**62), step=0)]
+    else:
+        result.type = ParameterType.PARAMETER_DOUBLE
+        result.floating_point_range = [FloatingPointRange(
+            from_value=float(bound.low),
+            to_value=float(bound.high if bound.high is not None else sys.float_info.max),
+            step=0.0)]
+    return result
+
+
+COMMON_PARAMS = (
+    Param("", "Scenario YAML (empty: the paper's scenario, config/paper.yaml). Every "
+          "process of a graph must use the same file.", name="config"),
+    Param(-1, "Random seed; -1 takes the seed of the config file.",
+          bound=Bound(-1, SEED_BOUND.high), name="seed"),
+    Param(0, "Iteration limit (and max_iteration of eq. 7); 0 takes the config file's.",
+          bound=Bound(0, MAX_ITERATIONS_BOUND.high), name="max_iterations"),
+)
+
+
+#: The parameters of the hunters and the coordinator: how they pace, where the poses are.
+BRAIN_PARAMS = (
+    Param("realtime", "Timing: realtime (decide on its own clock from the newest poses; any "
+          "world that publishes the poses and obeys cmd_vel) or lockstep (answer each step "
+          "of the world's /wolfhunt/step barrier; needs stamped poses). Every node of a "
+          "graph must use the same mode.", choices=("realtime", "lockstep"), name="mode"),
+    Param("pose", "Message type of the pose topics: pose (geometry_msgs/Pose), "
+          "pose_stamped (geometry_msgs/PoseStamped) or odometry (nav_msgs/Odometry); "
+          "lockstep needs a stamped one.", choices=tuple(POSE_TYPES), name="pose_type"),
+    Param(ROBOT_POSE.name, "Pose topic of every robot of the config, {robot} standing "
+          "for its name (a hunter reads its own robot's on its relative topic pose "
+          "instead).", name="robot_pose_topic"),
+    Param(PREY_POSE.name, "Pose topic of every prey, {prey} standing for its name "
+          "(target, target_2, ... in the order of the config's target.start); a topic "
+          "without {prey} serves a config of one prey only.", name="target_pose_topic"),
+    Param(1.0, "Realtime: seconds without a pose after which it is stale: a hunter "
+          "commands a stop (a zero Twist on cmd_vel) when its own is; the coordinator "
+          "leaves a robot whose pose is stale out of the roles.",
+          bound=Bound(0.01, 3600.0), name="pose_timeout", read_only=False),
+)
+
+
+class ParameterError(ValueError):
+    """A node was started with a parameter value it refuses."""
+
+
+def declare_parameters(node: Node, defs: Sequence[Param]) -> dict[str, Any]:
+    """Declare ``defs`` with descriptors, check their start-up values, and guard changes.
+
+    Start-up values out of range raise :class:`ParameterError`; a later ``set_parameters``
+    with a bad value is refused with the reason, and the node keeps its old value.
+    """
+    by_name = {d.name: d for d in defs}
+    values: dict[str, Any] = {}
+    for d in defs:
+        try:
+            value = node.declare_parameter(d.name, d.default, descriptor(d)).value
+        except (InvalidParameterTypeException, InvalidParameterValueException) as exc:
+            # rclpy's own check of the descriptor's type and range
+            raise ParameterError(f"{d.name}: {exc}") from None
+        problem = d.problem(value)
+        if problem is not None:
+            raise ParameterError(problem)
+        values[d.name] = value
+
+    def on_set(params: list[Parameter]) -> SetParametersResult:
+        for p in params:
+            d = by_name.get(p.name)
+            if d is None:
+                continue
+            problem = d.problem(p.value)
+            if problem is not None:
+                return SetParametersResult(successful=False, reason=problem)
+        return SetParametersResult(successful=True)
+
+    node.add_on_set_parameters_callback(on_set)
+    return values
+
+
+def scenario_from_params(values: dict[str, Any]) -> Scenario:
+    """The scenario the ``config``, ``seed`` and ``max_iterations`` parameters name."""
+    return load_with_overrides(values["config"],
+                               seed=values["seed"] if values["seed"] >= 0 else None,
+                               max_iterations=values["max_iterations"] or None,
+                               name_of=str)
+
+
+class StopSignal:
+    """A stop request: set by SIGINT or SIGTERM once :meth:`catch` installed it.
+
+    For tools that end their own work cleanly (the recorder closes its bag, the player
+    flushes its publishers); pair it with ``rclpy.init(...,
+    signal_handler_options=SignalHandlerOptions.NO)``.
+    """
+
+    def __init__(self) -> None:
+        self.requested = False
+
+    def catch(self) -> StopSignal:
+        """Take SIGINT and SIGTERM as a stop request from now on; return self."""
+        for s in (signal.SIGINT, signal.SIGTERM):
+            signal.signal(s, self._on_signal)
+        return self
+
+    def _on_signal(self, signum: int, frame: FrameType | None) -> None:
+        self.requested = True
+
+
+def brain_settings(values: dict[str, Any], prey_count: int) -> tuple[bool, type]:
+    """Whether a hunter or coordinator runs in lockstep, and its pose message type.
+
+    :raises ParameterError: lockstep with unstamped poses, a robot topic pattern without
+        ``{robot}``, or a prey topic without ``{prey}`` for several prey.
+    """
+    lockstep = values["mode"] == "lockstep"
+    if lockstep and values["pose_type"] == "pose":
+        raise ParameterError("pose_type: lockstep needs stamped poses (pose_stamped or "
+                             "odometry) to tell the steps apart, got 'pose'")
+    if "{robot}" not in values["robot_pose_topic"]:
+        raise ParameterError(f"robot_pose_topic: {values['robot_pose_topic']!r} has no "
+                             "{robot} for the robot's name, e.g. /{robot}/pose")
+    if prey_count > 1 and "{prey}" not in values["target_pose_topic"]:
+        raise ParameterError(f"target_pose_topic: {values['target_pose_topic']!r} has no "
+                             f"{{prey}} for the prey's name, and the config has {prey_count} "
+                             "prey; e.g. /{prey}/pose")
+    return lockstep, POSE_TYPES[values["pose_type"]]
+
+
+PoseCallback = Callable[[str, Point, Point, int | None], None]
+
+
+def subscribe_poses(node: Node, scenario: Scenario, values: dict[str, Any],
+                    on_pose: PoseCallback, guard: InputGuard, own: str | None = None) -> None:
+    """Subscribe to every robot's and the prey's pose, as ``values`` (BRAIN_PARAMS) say.
+
+    ``on_pose(who, point, orientation, step)`` gets each checked pose: ``who`` a robot's
+    name or a prey's (``target``, ``target_2``, ...), ``orientation`` its yaw quaternion's
+    ``(z, w)``, ``step`` the control step of its stamp (``None`` for a plain ``Pose``).
+    Robot ``own`` (a hunter's) is read on the node's relative topic ``pose``. Lockstep
+    subscribes reliably (every step counts), real time best effort (the newest counts,
+    from any publisher).
+    """
+    lockstep, msg_type = brain_settings(values, len(scenario.target.starts))
+    pose_type = values["pose_type"]
+    qos = topic_qos(ROBOT_POSE) if lockstep else SENSOR_QOS
+    period = scenario.control_period
+
+    def subscribe(who: str, topic: str) -> None:
+        try:
+            resolved = node.resolve_topic_name(topic)  # remappings applied
+        except (InvalidTopicNameException, RuntimeError) as exc:
+            raise ParameterError(f"the pose topic of {who}, {topic!r}, is not valid: "
+                                 f"{str(exc).splitlines()[0]}") from None
+
+        def callback(data: bytes) -> None:
+            read = pose_from_cdr(data, pose_type)
+            point, orientation, stamp = read if read is not None else pose_of(
+                deserialize_message(data, msg_type))
+            if guard.accepts(resolved, pose_problem(f"pose of {who}", point, scenario,
+                                                    orientation)):
+                on_pose(who, point, orientation,
+                        None if stamp is None else step_of(stamp, period))
+        node.create_subscription(msg_type, topic, callback, qos, raw=True)
+
+    for name in scenario.robot_names:
+        subscribe(name, ROBOT_POSE.leaf if name == own else
+                  values["robot_pose_topic"].replace("{robot}", name))
+    for k in range(len(scenario.target.starts)):
+        subscribe(prey_name(k), values["target_pose_topic"].replace("{prey}", prey_name(k)))
+
+
+def flush_publishers(node: Node, timeout_sec: float = FLUSH_SEC) -> bool:
+    """Wait until every subscriber has acknowledged what ``node`` published (bounded).
+
+    A node that ends its run calls this before it goes, so that its last messages still
+    reach the world and the recorder. Tell whether all were acknowledged in time.
+    """
+    deadline = time.monotonic() + timeout_sec
+    acked = True
+    for publisher in node.publishers:
+        left = max(deadline - time.monotonic(), 0.0)
+        acked = publisher.wait_for_all_acked(Duration(nanoseconds=int(left * 1e9))) and acked
+    return acked
+
+
+def spin_while(executor: Executor, keep_going: Callable[[], bool], period: float = 0.1,
+               context: Context | None = None) -> None:
+    """Spin ``executor`` while ``keep_going()`` says so and ROS is up (``context``'s).
+
+    The one spin loop of the nodes and the tools: ``keep_going`` is asked before each
+    ``spin_once`` of at most ``period`` seconds. (The EventsExecutor's ``spin()`` does not
+    return on SIGTERM with these wheels; a ``spin_once`` loop does.)
+    """
+    while rclpy.ok(context=context) and keep_going():
+        executor.spin_once(timeout_sec=period)
+
+
+def run_node(factory: Callable[[], Node], args: Sequence[str] | None = None) -> int:
+    """The Jazzy ``main()``: init, spin until the node is done, shutdown or Ctrl-C.
+
+    A node ends its own run by setting its ``finished`` attribute (the world does when the
+    hunt is over, the others when they hear it); its ``exit_code`` attribute, if any, is
+    the process's. A bad parameter or configuration ends the process with exit code 2 and
+    a one-line message, never a traceback.
+    """
+    rclpy.init(args=None if args is None else list(args))
+    node: Node | None = None
+    code = 0
+    try:
+        node = factory()
+        executor = NodeExecutor()
+        executor.add_node(node)
+        spin_while(executor, lambda: not getattr(node, "finished", False))
+        if rclpy.ok():
+            flush_publishers(node)
+        code = getattr(node, "exit_code", 0)
+    except (ParameterError, ConfigError) as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        code = 2
+    except (KeyboardInterrupt, ExternalShutdownException):
+        code = getattr(node, "exit_code", 0) if node is not None else 0
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return code

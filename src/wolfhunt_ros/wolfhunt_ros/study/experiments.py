@@ -1,0 +1,655 @@
+"""``wolfhunt-experiments``: Monte-Carlo evaluation of the strategies, headless.
+
+An experiment is a list of *sets*: one scenario file run over many seeds, or many random
+scenes (one run each, its seed the scene's), each with an optional prey model and an
+optional parameter sweep (:mod:`wolfhunt_ros.study.sweep`: every scene at every grid point).
+Every run of a set is made with every strategy asked for, so the strategies and the grid
+points are compared on the same scenes and seeds. The runs are spread over worker processes,
+or over the workers of a Dask cluster (:mod:`wolfhunt_ros.study.cluster`); each depends only on
+its scenario, strategy, seed and grid point, so the results depend neither on the number of
+workers nor on the backend.
+
+Written into ``--out`` (a new or empty folder), each file atomically:
+
+* ``runs.csv``: one row per run in a fixed order, a :class:`~wolfhunt_ros.study.runs.RunRow`
+  (:func:`~wolfhunt_ros.study.runs.write_runs`: its columns, then a column per swept field);
+* ``summary.json``: the sets, and per set, strategy and grid point the capture rate with
+  its 95% Wilson interval, the median capture iteration with its 95% interval, the p90,
+  collisions, minimum clearances, mean path length, the failures by kind and the capture
+  under the walls rule (:func:`aggregate`), the wall time, and ``complete``;
+* ``figures/*.png`` and, with ``--doc``, the results page (:mod:`wolfhunt_ros.study.report`) or
+  the preset's own page (``sensitivity``: :mod:`wolfhunt_ros.study.sensitivity`).
+
+Interrupted (Ctrl-C, SIGTERM), or stopped by a cluster worker that runs other code, it
+writes the runs finished so far with ``complete: false`` in ``summary.json``, draws no
+figures, says so, and exits 1. Bad input exits 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import math
+import multiprocessing
+import os
+import signal
+import sys
+import time
+from collections.abc import Callable, Iterable, Iterator, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from types import FrameType
+from typing import Any
+
+import numpy as np
+from tqdm import tqdm
+
+from ..cli import EXIT_BAD_INPUT, PREY_MOTIONS
+from ..core.config import (
+    DIFF_DRIVE,
+    ConfigError,
+    Scenario,
+    default_scenario_path,
+    field_value,
+    load_with_overrides,
+)
+from ..core.engine import run
+from ..core.generate import random_scenario
+from ..core.geometry import in_obstacle
+from ..core.io import write_json
+from ..core.strategy import STRATEGIES
+from ..core.trace import TraceLine
+from ..core.world import check_wall_capture
+from . import sensitivity
+from .cluster import CHUNK, ClusterBackend, WorkerCodeMismatch
+from .report import Page, write_doc, write_figures
+from .runs import RunRow, write_runs
+from .sweep import Axis, Point, apply_point, grid, parse_sweep
+
+EXIT_STOPPED = 1
+FAILURES = ("corner", "wall", "obstacle", "stalemate")
+"""The kinds of failure, in the order :func:`failure_kind` tries them."""
+
+
+@dataclass(frozen=True)
+class SetSpec:
+    """One set of runs: a scenario file over seeds, or random scenes (``config`` None)."""
+
+    name: str
+    config: str | None = None
+    seeds: int = 100
+    first_seed: int = 0
+    robots: int | tuple[int, int] = 4
+    obstacles: tuple[int, int] = (6, 12)
+    size: float = 20.0
+    obstacle_radius: tuple[float, float] = (0.5, 1.0)
+    prey_count: int = 1
+    prey: str | None = None
+    speed_ratio: float | None = None
+    max_iterations: int | None = None
+    drive: str | None = None
+    sweep: tuple[Axis, ...] = ()
+    strategies: tuple[str, ...] | None = None
+    """The strategies this set compares, of those asked for (``None``: all of them)."""
+
+    def describe(self) -> dict[str, Any]:
+        """The set as plain data, for the summary (a sweep's axes with the base value)."""
+        data = dataclasses.asdict(self)
+        if self.config is not None:
+            for key in ("robots", "obstacles", "size", "obstacle_radius", "prey_count"):
+                del data[key]
+        base = self.base()
+        data["sweep"] = [{"field": field, "values": list(values),
+                          "base": field_value(base, field)} for field, values in self.sweep]
+        return data
+
+    def base(self) -> Scenario:
+        """The set's scenario before a scene is drawn or a grid point applied."""
+        return load_with_overrides(self.config, max_iterations=self.max_iterations,
+                                   motion=self.prey, speed_ratio=self.speed_ratio,
+                                   drive=self.drive)
+
+    def runs(self) -> list[tuple[str, Scenario, int, Point]]:
+        """Every run of the set: ``(scenario label, scenario, seed, grid point)``.
+
+        Grid point by grid point, the same scenes and seeds; the scenes are drawn without
+        the point, so that every point sees the same scenes.
+        """
+        base = self.base()
+        seeds = range(self.first_seed, self.first_seed + self.seeds)
+        if self.config is not None:
+            scenes = [(Path(self.config).stem, base, seed) for seed in seeds]
+        else:
+            scenes = [(f"random-{seed}", random_scenario(seed, self.robots, self.obstacles,
+                                                         self.size, self.obstacle_radius,
+                                                         base, self.prey_count), seed)
+                      for seed in seeds]
+        if not self.sweep:
+            return [(label, scenario, seed, ()) for label, scenario, seed in scenes]
+        runs = []
+        for point in grid(self.sweep):
+            for label, scenario, seed in scenes:
+                swept, applied = apply_point(scenario, point, label)
+                runs.append((label, swept, seed, applied))
+        return runs
+
+
+DIFF_DRIVE_SETS = ("paper", "random-4", "random-6", "random-8", "paper-evasive-0.8",
+                   "paper-evasive-1", "random-evasive-0.8", "random-evasive-1")
+"""The results preset's sets also run with diff-drive robots (as ``<name>-diff``)."""
+
+
+FAST_PREY = ("evasive", "maxmin", "voronoi")
+"""The prey that flee, compared at :data:`FAST_RATIOS`."""
+FAST_RATIOS = (0.8, 1.0, 1.2)
+FAST_STRATEGIES = ("encircle", "voronoi", "pursuit", "paper")
+"""The strategies compared against the prey that flee."""
+DETERMINISTIC_SEEDS = 20
+"""Seeds of the paper scene against the maxmin and voronoi prey (see :func:`results_preset`)."""
+
+
+def results_preset() -> list[SetSpec]:
+    """The measurement of ``docs/results.md``: the paper's claims, baselines, beyond.
+
+    The sets of :data:`DIFF_DRIVE_SETS` are run again with ``robot.drive: diff_drive``.
+    Against the prey that flee (:data:`FAST_PREY` at :data:`FAST_RATIOS`), the strategies
+    :data:`FAST_STRATEGIES` on random scenes (200) and on the paper's scene. The maxmin and
+    voronoi prey draw no random numbers, nor do ``encircle``, ``voronoi`` and ``pursuit``:
+    on the one paper scene all their seeds are one run, so those sets have
+    :data:`DETERMINISTIC_SEEDS` seeds (``paper`` draws, and varies).
+    """
+    paper = str(default_scenario_path())
+    fast = FAST_STRATEGIES
+    holonomic = [
+        SetSpec("paper", paper, seeds=1000),
+        *(SetSpec(f"random-{n}", robots=n, seeds=200) for n in (4, 6, 8)),
+        *(SetSpec(f"paper-{prey}-{r:g}", paper, prey=prey, speed_ratio=r, strategies=fast,
+                  seeds=200 if prey == "evasive" else DETERMINISTIC_SEEDS)
+          for prey in FAST_PREY for r in FAST_RATIOS),
+        *(SetSpec(f"random-{prey}-{r:g}", robots=(4, 6), obstacles=(6, 10), seeds=200,
+                  prey=prey, speed_ratio=r, strategies=fast)
+          for prey in FAST_PREY for r in FAST_RATIOS),
+        SetSpec("random-6-2prey", robots=6, prey_count=2, seeds=200),
+    ]
+    return [*holonomic, *(dataclasses.replace(s, name=f"{s.name}-diff", drive=DIFF_DRIVE)
+                          for s in holonomic if s.name in DIFF_DRIVE_SETS)]
+
+
+def sensitivity_preset() -> list[SetSpec]:
+    """The measurement of ``docs/sensitivity.md`` (:mod:`wolfhunt_ros.study.sensitivity`).
+
+    On the paper's scene and on random scenes: the ``paper`` strategy at every point of
+    each study, and once ``no-antagonists``, unswept, which the antagonist's parameters
+    (λ, ψ, l1, l2) do not change, to compare against.
+    """
+    scenes: dict[str, dict[str, Any]] = {
+        "paper": {"config": str(default_scenario_path()), "seeds": sensitivity.SEEDS},
+        "random": {"robots": sensitivity.RANDOM_ROBOTS, "obstacles": sensitivity.RANDOM_OBSTACLES,
+                   "seeds": sensitivity.SEEDS},
+    }
+    return [
+        *(SetSpec(sensitivity.set_name(scene, sensitivity.BASELINE), strategies=(
+            sensitivity.BASELINE,), **kwargs) for scene, kwargs in scenes.items()),
+        *(SetSpec(sensitivity.set_name(scene, study.name), sweep=study.axes,
+                  strategies=(sensitivity.STRATEGY,), **kwargs)
+          for study in sensitivity.STUDIES for scene, kwargs in scenes.items()),
+    ]
+
+
+@dataclass(frozen=True)
+class Preset:
+    """A predefined experiment: its sets, and the page ``--doc`` writes of it."""
+
+    sets: Callable[[], list[SetSpec]]
+    page: Page
+
+
+PRESETS: dict[str, Preset] = {"results": Preset(results_preset, write_doc),
+                              "sensitivity": Preset(sensitivity_preset, sensitivity.write_page)}
+
+
+@dataclass(frozen=True)
+class Job:
+    """One run: a scenario of a set, under one strategy, with one seed, at a grid point."""
+
+    set_name: str
+    label: str
+    scenario: Scenario
+    strategy: str
+    seed: int
+    point: Point = ()
+
+
+def failure_kind(target: tuple[float, float], scenario: Scenario) -> str:
+    """Where an uncaptured prey ended: one of :data:`FAILURES`.
+
+    ``corner``: within the capture radius of two walls; ``wall``: of one; ``obstacle``: an
+    obstacle's surface within a robot's diameter of it (no hunter fits between); otherwise
+    ``stalemate`` (in the open, and not encircled).
+    """
+    ws, radius = scenario.workspace, scenario.capture.radius
+    walls = sorted((target[0] - ws.x_min, ws.x_max - target[0], target[1] - ws.y_min,
+                    ws.y_max - target[1]))
+    if walls[1] < radius:
+        return "corner"
+    if walls[0] < radius:
+        return "wall"
+    grown = [dataclasses.replace(o, radius=o.radius + 2.0 * scenario.robot.radius)
+             for o in scenario.obstacles]
+    return "obstacle" if in_obstacle(target, grown) else "stalemate"
+
+
+def flush(target: tuple[float, float], scenario: Scenario) -> bool:
+    """Whether the prey is within a robot's radius of a wall.
+
+    The robots' centres keep that far from the walls (their bodies), so the hull of any
+    robots lies that far inside: a prey there is never strictly inside it.
+    """
+    ws = scenario.workspace
+    return min(target[0] - ws.x_min, ws.x_max - target[0], target[1] - ws.y_min,
+               ws.y_max - target[1]) < scenario.robot.radius
+
+
+def wall_capture_iteration(trace: Sequence[TraceLine], scenario: Scenario) -> int | None:
+    """The first decision state at which the walls rule captures the prey (one prey).
+
+    :func:`~wolfhunt_ros.core.world.check_wall_capture` on each line of the trace. A run
+    that stopped at that state would be this run up to there (no strategy looks at the
+    capture rule), so this is the capture iteration under that rule, beside the paper's.
+    """
+    capture = scenario.capture
+    for line in trace:
+        positions = np.array([robot["position"] for robot in line["robots"].values()])
+        if check_wall_capture(tuple(line["target"]), positions, capture.radius,
+                              capture.min_hunters, scenario.workspace):
+            return int(line["iteration"])
+    return None
+
+
+def run_job(job: Job) -> RunRow:
+    """Run one job; its row."""
+    scenario = dataclasses.replace(job.scenario, strategy=job.strategy)
+    result = run(scenario, job.seed)
+    summary = result.summary
+    one_prey = len(scenario.target.starts) == 1
+    end = tuple(result.trace[-1]["target"])
+    position = summary["capture_position"] or [None, None]
+    paths = list(summary["path_length"].values())
+    prey_captured = (sum(p["captured"] for p in summary["prey"]) if "prey" in summary
+                     else int(summary["captured"]))
+    return RunRow(
+        set=job.set_name, scenario=job.label, strategy=job.strategy, seed=job.seed,
+        robots=len(scenario.robots), obstacles=len(scenario.obstacles),
+        prey_count=len(scenario.target.starts), prey=scenario.prey.motion,
+        speed_ratio=scenario.prey.speed_ratio if scenario.prey.motion != "random" else None,
+        captured=summary["captured"], capture_iteration=summary["capture_iteration"],
+        capture_x=position[0], capture_y=position[1], iterations=summary["iterations"],
+        prey_captured=prey_captured, collisions=summary["collisions"],
+        min_obstacle_clearance=summary["min_obstacle_clearance"],
+        min_robot_separation=summary["min_robot_separation"],
+        mean_path_length=sum(paths) / len(paths), complete=summary["complete"],
+        failure=failure_kind(end, scenario) if one_prey and not summary["captured"]
+        else None,
+        flush=flush(end, scenario) if one_prey else None,
+        wall_capture_iteration=wall_capture_iteration(result.trace, scenario)
+        if one_prey else None,
+        point=dict(job.point))
+
+
+def _run_indexed(item: tuple[int, Job]) -> tuple[int, RunRow]:
+    return item[0], run_job(item[1])
+
+
+def _worker_init() -> None:
+    # The parent handles Ctrl-C and SIGTERM; a worker is stopped by the pool.
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+
+
+def _raise_interrupt(signum: int, frame: FrameType | None) -> None:
+    raise KeyboardInterrupt
+
+
+Imap = Callable[[Callable[[Any], Any], Iterable[Any]], Iterator[Any]]
+"""``imap(function, items)``: ``function`` of every item, in any order."""
+
+
+class LocalBackend:
+    """``imap_unordered`` over a pool of worker processes, or the built-in ``map`` for one."""
+
+    def __init__(self, workers: int) -> None:
+        self.jobs = workers
+        self.where = f"{workers} worker process{'es' if workers > 1 else ''}"
+        self._pool: Any = None
+
+    def __enter__(self) -> Imap:
+        """Start the pool; its ``imap``."""
+        if self.jobs == 1:
+            return map
+        pool = self._pool = multiprocessing.Pool(self.jobs, initializer=_worker_init)
+        return lambda function, items: pool.imap_unordered(function, items, chunksize=CHUNK)
+
+    def __exit__(self, *exc: object) -> None:
+        """Stop the pool."""
+        if self._pool is not None:
+            self._pool.terminate()
+            self._pool.join()
+
+
+Backend = LocalBackend | ClusterBackend
+
+
+def execute(sets: Sequence[tuple[SetSpec, list[Job]]], backend: Backend
+            ) -> tuple[list[RunRow | None], dict[str, float], str | None]:
+    """Run every set's jobs; their rows, each set's wall time, why the runs stopped early.
+
+    A job's row is None if it did not run; the reason is None if the runs did not stop. An
+    interruption (``KeyboardInterrupt``, which SIGTERM raises too) or a cluster worker
+    with other code stops the runs; the rows finished so far are kept.
+    """
+    rows: list[RunRow | None] = [None] * sum(len(jobs) for _, jobs in sets)
+    times: dict[str, float] = {}
+    previous = signal.signal(signal.SIGTERM, _raise_interrupt)
+    bar = tqdm(total=len(rows), unit="run", disable=None, file=sys.stderr)
+    stopped = None
+    try:
+        with backend as imap:
+            offset = 0
+            for spec, jobs in sets:
+                bar.set_description(spec.name)
+                start = time.perf_counter()
+                for index, row in imap(_run_indexed, enumerate(jobs, start=offset)):
+                    rows[index] = row
+                    bar.update()
+                times[spec.name] = time.perf_counter() - start
+                offset += len(jobs)
+                bar.write(f"{spec.name}: {len(jobs)} runs in {times[spec.name]:.1f} s",
+                          file=sys.stderr)
+    except KeyboardInterrupt:
+        stopped = "interrupted"
+    except WorkerCodeMismatch as exc:
+        stopped = str(exc)
+    finally:
+        bar.close()
+        signal.signal(signal.SIGTERM, previous)
+    return rows, times, stopped
+
+
+def wilson(successes: int, n: int, z: float = 1.96) -> tuple[float, float]:
+    """95% Wilson score interval of a proportion ``successes / n``."""
+    p = successes / n
+    centre = (p + z * z / (2 * n)) / (1 + z * z / n)
+    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
+    # Rounding may put an end a hair past p (p = 0 or 1): keep p inside, in [0, 1].
+    return (max(0.0, min(p, centre - half)), min(1.0, max(p, centre + half)))
+
+
+def median_interval(values: Sequence[float]) -> tuple[float, float] | None:
+    """A distribution-free interval of at least 95% for the median of ``values``.
+
+    The order statistics ``x_(k)`` and ``x_(n+1-k)`` (1-based, ascending) with the largest
+    ``k`` such that ``2 P(B <= k - 1) <= 0.05``, ``B ~ Binomial(n, 1/2)``: the median lies
+    between them with probability ``1 - 2 P(B <= k - 1)``. ``None`` when even the extremes
+    cover less (``n < 6``).
+    """
+    n = len(values)
+    ordered = sorted(values)
+    k, term, below = 0, 1, 0  # term = C(n, k); below = sum of C(n, i) for i < k
+    while k < n and 40 * (below + term) <= 2 ** n:  # 2 (below + term) / 2^n <= 0.05
+        below += term
+        term = term * (n - k) // (k + 1)
+        k += 1
+    return (ordered[k - 1], ordered[n - k]) if k else None
+
+
+def aggregate(rows: Sequence[RunRow]) -> dict[str, Any]:
+    """The statistics of a group of runs.
+
+    ``failures`` counts the uncaptured runs by :func:`failure_kind`, ``flush_failures``
+    those whose prey ended flush on a wall (:func:`flush`); the ``wall_rule_*`` fields are
+    the capture under the walls rule (:func:`wall_capture_iteration`).
+    """
+    n = len(rows)
+    captured = [r for r in rows if r.captured]
+    iterations = np.array([r.capture_iteration for r in captured], dtype=float)
+    clearances = [r.min_obstacle_clearance for r in rows if r.min_obstacle_clearance is not None]
+    separations = [r.min_robot_separation for r in rows if r.min_robot_separation is not None]
+    low, high = wilson(len(captured), n)
+    median_ci = median_interval(iterations.tolist())
+    failed = [r for r in rows if r.failure is not None]
+    walled = [r.wall_capture_iteration for r in rows if r.wall_capture_iteration is not None]
+    wall_iterations = np.array(walled, dtype=float)
+    return {
+        "runs": n,
+        "captured": len(captured),
+        "capture_rate": len(captured) / n,
+        "capture_rate_ci95": [low, high],
+        "capture_iteration_median": float(np.median(iterations)) if captured else None,
+        "capture_iteration_median_ci95": list(median_ci) if median_ci else None,
+        "capture_iteration_p90": float(np.percentile(iterations, 90)) if captured else None,
+        "mean_iterations": float(np.mean([r.iterations for r in rows])),
+        "collisions": sum(r.collisions for r in rows),
+        "runs_with_collisions": sum(r.collisions > 0 for r in rows),
+        "min_obstacle_clearance": min(clearances) if clearances else None,
+        "min_robot_separation": min(separations) if separations else None,
+        "mean_path_length": float(np.mean([r.mean_path_length for r in rows])),
+        "failures": {kind: sum(r.failure == kind for r in failed) for kind in FAILURES},
+        "flush_failures": sum(bool(r.flush) for r in failed),
+        "wall_rule_captured": len(walled),
+        "wall_rule_rate_ci95": list(wilson(len(walled), n)),
+        "wall_rule_median": float(np.median(wall_iterations)) if walled else None,
+    }
+
+
+def swept_fields(specs: Sequence[SetSpec]) -> tuple[str, ...]:
+    """Every swept field of the sets, in order of appearance: the CSV's last columns."""
+    return tuple(dict.fromkeys(field for spec in specs for field, _ in spec.sweep))
+
+
+def set_strategies(spec: SetSpec, strategies: Sequence[str]) -> list[str]:
+    """The strategies a set runs: those of the command's that it compares, in its order."""
+    if spec.strategies is None:
+        return list(strategies)
+    return [strategy for strategy in spec.strategies if strategy in strategies]
+
+
+def summarize_experiment(specs: Sequence[SetSpec], strategies: Sequence[str],
+                         rows: Sequence[RunRow]) -> list[dict[str, Any]]:
+    """One entry per set, strategy and grid point with runs: :func:`aggregate` of its rows.
+
+    A swept set's entries carry their ``point`` (field to value), in grid order.
+    """
+    groups = []
+    for spec in specs:
+        fields = [field for field, _ in spec.sweep]
+        for strategy in set_strategies(spec, strategies):
+            points: dict[tuple[Any, ...], list[RunRow]] = {}
+            for r in rows:
+                if r.set == spec.name and r.strategy == strategy:
+                    points.setdefault(tuple(r.point[f] for f in fields), []).append(r)
+            for values, members in points.items():
+                point = ({"point": dict(zip(fields, values, strict=True))} if fields else {})
+                groups.append({"set": spec.name, "strategy": strategy, **point,
+                               **aggregate(members)})
+    return groups
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="wolfhunt-experiments", description="Run many headless hunts with several "
+        "strategies side by side; write runs.csv, summary.json and figures.")
+    parser.add_argument("--out", required=True, help="output folder (new or empty)")
+    parser.add_argument("--preset", choices=sorted(PRESETS), help="a predefined set of "
+                        "experiments (results: the measurement of docs/results.md; "
+                        "sensitivity: the parameter sweeps of docs/sensitivity.md); "
+                        "replaces the set options")
+    parser.add_argument("--sets", nargs="+", metavar="NAME", help="with --preset: run only "
+                        "these of its sets (by name)")
+    sets = parser.add_argument_group("sets (without --preset)")
+    sets.add_argument("--config", nargs="+", default=[], help="scenario files, one set each")
+    sets.add_argument("--random", type=int, metavar="N", help="N random scenes per robot "
+                      "count, one run each (seed = the scene's)")
+    sets.add_argument("--robots", type=int, nargs="+", default=[4, 6, 8],
+                      help="robot counts of the random scenes (default 4 6 8)")
+    sets.add_argument("--obstacles", type=int, nargs=2, default=[6, 12], metavar=("LOW", "HIGH"),
+                      help="obstacle count range of the random scenes (default 6 12)")
+    sets.add_argument("--obstacle-radius", type=float, nargs=2, default=[0.5, 1.0],
+                      metavar=("LOW", "HIGH"), help="obstacle radius range (default 0.5 1)")
+    sets.add_argument("--size", type=float, default=20.0,
+                      help="side of the random scenes' square workspace (default 20)")
+    sets.add_argument("--prey-count", type=int, default=1, help="prey per random scene")
+    sets.add_argument("--seeds", type=int, default=100,
+                      help="seeds per scenario file (default 100)")
+    sets.add_argument("--first-seed", type=int, default=0, help="first seed (default 0)")
+    sets.add_argument("--prey", choices=PREY_MOTIONS, help="prey motion override")
+    sets.add_argument("--prey-speed-ratio", type=float, nargs="+", default=[],
+                      help="speed ratios of a prey that flees (--prey evasive, maxmin or "
+                      "voronoi), one set each")
+    sets.add_argument("--max-iterations", type=int, help="iteration limit override")
+    sets.add_argument("--sweep", nargs="+", default=[], metavar="FIELD=VALUES",
+                      help="run every set at every point of the grid of these fields, each "
+                      "FIELD=START:STOP:COUNT (COUNT values, both ends included) or "
+                      "FIELD=V1,V2,...; a field is a parameter of the scenario file, e.g. "
+                      "wsa.step_factor or apf.repulsion")
+    parser.add_argument("--strategies", nargs="+",
+                        help=f"strategies to compare (default all: {' '.join(STRATEGIES)})")
+    parser.add_argument("--jobs", type=int, help="worker processes (default: the number of "
+                        "cores)")
+    parser.add_argument("--cluster", metavar="ADDRESS", help="run on the Dask distributed "
+                        "cluster whose scheduler is at ADDRESS (e.g. tcp://host:8786) "
+                        "instead of local processes")
+    parser.add_argument("--doc", help="also write the results page (Markdown; with a "
+                        "preset, the preset's page) here, its figures beside it in <name>/")
+    return parser
+
+
+SET_OPTIONS = ("config", "random", "prey", "max_iterations", "sweep")
+
+
+def specs_from_args(args: argparse.Namespace) -> list[SetSpec]:
+    """The sets the command line asks for; :class:`ConfigError` on a bad combination."""
+    if args.sets and not args.preset:
+        raise ConfigError("--sets", "given without --preset", "--preset NAME --sets SET ...")
+    if args.preset:
+        given = [f"--{o.replace('_', '-')}" for o in SET_OPTIONS if getattr(args, o)]
+        if given or args.prey_speed_ratio:
+            raise ConfigError("--preset", f"it sets the experiments itself, but "
+                              f"{', '.join(given) or '--prey-speed-ratio'} was given",
+                              "--preset with only --sets, --out, --strategies, --jobs, "
+                              "--cluster, --doc")
+        specs = PRESETS[args.preset].sets()
+        if args.strategies and all(spec.strategies for spec in specs):
+            raise ConfigError("--strategies", f"the {args.preset} preset sets the strategies "
+                              "of each of its sets", f"--preset {args.preset} without "
+                              "--strategies")
+        if args.sets:
+            names = [spec.name for spec in specs]
+            unknown = [name for name in args.sets if name not in names]
+            if unknown:
+                raise ConfigError("--sets", f"{', '.join(unknown)}: not a set of the preset "
+                                  f"{args.preset}", ", ".join(names))
+            specs = [spec for spec in specs if spec.name in args.sets]
+        return specs
+    checks = [("--seeds", args.seeds, 1), ("--prey-count", args.prey_count, 1),
+              ("--first-seed", args.first_seed, 0),
+              *(("--robots", n, 3 * args.prey_count) for n in args.robots)]
+    if args.random is not None:
+        checks.append(("--random", args.random, 1))
+    for option, value, low in checks:
+        if value < low:
+            raise ConfigError(option, f"{value} is too small", f"an integer >= {low}")
+    if not 0 <= args.obstacles[0] <= args.obstacles[1]:
+        raise ConfigError("--obstacles", f"{args.obstacles} is not a range",
+                          "0 <= LOW <= HIGH")
+    if not 0 < args.obstacle_radius[0] <= args.obstacle_radius[1]:
+        raise ConfigError("--obstacle-radius", f"{args.obstacle_radius} is not a range",
+                          "0 < LOW <= HIGH")
+    if args.prey_speed_ratio and args.prey in (None, "random"):
+        raise ConfigError("--prey-speed-ratio", "given without a prey that flees",
+                          "--prey evasive|maxmin|voronoi --prey-speed-ratio R [R ...]")
+    common = {"prey": args.prey, "max_iterations": args.max_iterations,
+              "first_seed": args.first_seed, "sweep": parse_sweep(args.sweep)}
+    specs = [SetSpec(Path(c).stem, c, seeds=args.seeds, **common) for c in args.config]
+    if args.random:
+        suffix = f"-{args.prey_count}prey" if args.prey_count > 1 else ""
+        specs += [SetSpec(f"random-{n}{suffix}", robots=n, seeds=args.random,
+                          obstacles=tuple(args.obstacles), size=args.size,
+                          obstacle_radius=tuple(args.obstacle_radius),
+                          prey_count=args.prey_count, **common) for n in args.robots]
+    if not specs:
+        specs = [SetSpec("paper", str(default_scenario_path()), seeds=args.seeds, **common)]
+    if args.prey_speed_ratio:
+        specs = [dataclasses.replace(s, name=f"{s.name}-{args.prey}-{r:g}", speed_ratio=r)
+                 for s in specs for r in args.prey_speed_ratio]
+    if len({s.name for s in specs}) < len(specs):
+        raise ConfigError("--config", "two sets have the same name (file stem)",
+                          "scenario files with different names")
+    return specs
+
+
+def _check_out(path: Path) -> None:
+    if path.exists() and (not path.is_dir() or any(path.iterdir())):
+        raise ConfigError("--out", f"{path} exists and is not an empty folder",
+                          "a new or empty folder (earlier results are never overwritten)")
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point; 0 done, 1 stopped early (partial results written), 2 bad input."""
+    args = _parser().parse_args(argv)
+    out = Path(args.out)
+    try:
+        for name in args.strategies or ():
+            if name not in STRATEGIES:
+                raise ConfigError("--strategies", f"{name!r} is not a known strategy",
+                                  ", ".join(STRATEGIES))
+        if args.jobs is not None and args.cluster:
+            raise ConfigError("--jobs", "given with --cluster, whose workers run the runs",
+                              "--jobs N for local processes, or --cluster ADDRESS")
+        if args.jobs is not None and args.jobs < 1:
+            raise ConfigError("--jobs", f"{args.jobs} is too small", "an integer >= 1")
+        _check_out(out)
+        specs = specs_from_args(args)
+        strategies = args.strategies or list(STRATEGIES)
+        sets = [(spec, [Job(spec.name, label, scenario, strategy, seed, point)
+                        for label, scenario, seed, point in spec.runs()
+                        for strategy in set_strategies(spec, strategies)]) for spec in specs]
+        planned = sum(len(jobs) for _, jobs in sets)
+        jobs = args.jobs or os.cpu_count() or 1
+        backend = (ClusterBackend(args.cluster) if args.cluster
+                   else LocalBackend(min(jobs, planned)))
+    except (ConfigError, ValueError) as exc:
+        print(f"wolfhunt-experiments: error: {exc}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    load = os.getloadavg()
+    start = time.perf_counter()
+    results, times, stopped = execute(sets, backend)
+    wall = time.perf_counter() - start
+    rows = [row for row in results if row is not None]
+    used = dict.fromkeys(s for spec in specs for s in set_strategies(spec, strategies))
+    summary = {
+        "command": " ".join(["wolfhunt-experiments", *(argv if argv is not None
+                                                        else sys.argv[1:])]),
+        "complete": stopped is None, "runs_planned": planned, "runs_done": len(rows),
+        "jobs": backend.jobs if args.cluster else jobs, "cluster": args.cluster,
+        "where": backend.where, "cpu_count": os.cpu_count(), "wall_time_s": wall,
+        "load_average": {"start": list(load), "end": list(os.getloadavg())},
+        "strategies": {name: STRATEGIES[name].description for name in used},
+        "sets": [{**spec.describe(), "wall_time_s": times.get(spec.name)} for spec in specs],
+        "groups": summarize_experiment(specs, strategies, rows),
+    }
+    write_runs(out / "runs.csv", rows, swept_fields(specs))
+    write_json(out / "summary.json", summary)
+    if stopped is not None:
+        print(f"wolfhunt-experiments: {stopped}: {len(rows)} of {planned} runs written to "
+              f"{out / 'runs.csv'}, summary marked incomplete", file=sys.stderr)
+        return EXIT_STOPPED
+    figures = write_figures(summary, rows, out / "figures")
+    if args.doc:
+        page = PRESETS[args.preset].page if args.preset else write_doc
+        page(Path(args.doc), summary, rows, figures)
+    print(f"{planned} runs in {wall:.1f} s on {backend.where}; wrote {out}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,784 @@
+"""Figures and the results page of an experiment (``wolfhunt-experiments``).
+
+Figures are drawn with matplotlib's Agg backend (no display) into PNG files: per set the
+capture-iteration distributions, capture rates against the robots or the evasive prey's
+speed, and per sweep (the same fields and values, over every set that ran it) the capture
+rate, median capture iteration and runs with a collision: lines with 95% bands for one
+swept field, heatmaps for two. The page's reading is computed from the numbers: each
+comparison of two strategies is the paired difference, run by run (same scene, same seed),
+of the iterations a run took (an uncaptured run counts as its iteration limit), with a 95%
+Student's t interval; a difference whose interval excludes 0 is reported as one, any other
+as none detectable.
+"""
+
+from __future__ import annotations
+
+import io
+import math
+import shutil
+from collections.abc import Callable, Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+import matplotlib.pyplot as plt  # noqa: E402 - after the backend is chosen
+from matplotlib.patches import Rectangle  # noqa: E402
+from matplotlib.ticker import NullLocator, ScalarFormatter  # noqa: E402
+
+from ..core.io import write_bytes, write_text  # noqa: E402
+from .runs import RunRow  # noqa: E402
+
+Rows = Sequence[RunRow]
+RunKey = tuple[str, int]
+"""A run's scenario and seed: what pairs the runs of two groups."""
+Figures = Sequence[tuple[str, Path]]
+Page = Callable[[Path, dict[str, Any], Rows, Figures], None]
+"""What ``--doc`` writes: ``page(path, summary, rows, figures)``."""
+FIGURE_DPI = 80
+ITERATION_TICKS = (0, 5, 10, 20, 50, 100)
+
+
+def _save(figure: Any, path: Path) -> None:
+    buffer = io.BytesIO()
+    figure.savefig(buffer, format="png", dpi=FIGURE_DPI)
+    plt.close(figure)
+    write_bytes(path, buffer.getvalue())
+
+
+def _strategies(summary: dict[str, Any]) -> list[str]:
+    return list(summary["strategies"])
+
+
+def capture_iteration_figure(summary: dict[str, Any], rows: Rows, path: Path) -> None:
+    """Per set without a sweep, the fraction of runs captured by each iteration.
+
+    One line per strategy.
+    """
+    sets = [s["name"] for s in summary["sets"] if not s["sweep"]]
+    columns = min(4, len(sets))
+    lines = math.ceil(len(sets) / columns)
+    figure, axes = plt.subplots(lines, columns, figsize=(3.2 * columns, 2.6 * lines),
+                                squeeze=False, sharey=True)
+    for ax, name in zip(axes.flat, sets, strict=False):
+        for strategy in _strategies(summary):
+            runs = [r for r in rows if r.set == name and r.strategy == strategy]
+            if not runs:
+                continue
+            captured = sorted(r.capture_iteration for r in runs
+                              if r.capture_iteration is not None)
+            limit = max(r.iterations for r in runs)
+            xs = [0, *captured, limit]
+            ys = [0.0, *((i + 1) / len(runs) for i in range(len(captured))),
+                  len(captured) / len(runs)]
+            ax.step(xs, ys, where="post", label=strategy)
+        ax.set_title(name, fontsize=9)
+        ax.set_xscale("symlog", linthresh=10)
+        ax.set_xticks([t for t in ITERATION_TICKS if t <= limit] + [limit])
+        ax.xaxis.set_major_formatter(ScalarFormatter())
+        ax.set_xlabel("iteration (log scale beyond 10)", fontsize=8)
+        ax.tick_params(labelsize=7)
+        ax.grid(alpha=0.3)
+    for ax in axes.flat[len(sets):]:
+        ax.set_visible(False)
+    for ax in axes[:, 0]:
+        ax.set_ylabel("fraction captured", fontsize=8)
+    axes.flat[0].legend(fontsize=7)
+    figure.tight_layout()
+    _save(figure, path)
+
+
+def _rate_figure(summary: dict[str, Any], sets: list[tuple[float, str]], xlabel: str,
+                 path: Path) -> None:
+    figure, ax = plt.subplots(figsize=(5, 3.2))
+    groups = {(g["set"], g["strategy"]): g for g in summary["groups"]}
+    strategies = _strategies(summary)
+    ticks = sorted({x for x, _ in sets})
+    dodge = 0.015 * ((ticks[-1] - ticks[0]) or 1.0)  # side by side, not on top
+    for i, strategy in enumerate(strategies):
+        points = [(x, groups[(name, strategy)]) for x, name in sets
+                  if (name, strategy) in groups]
+        xs = [x + dodge * (i - (len(strategies) - 1) / 2) for x, _ in points]
+        rates = [g["capture_rate"] for _, g in points]
+        low = [g["capture_rate"] - g["capture_rate_ci95"][0] for _, g in points]
+        high = [g["capture_rate_ci95"][1] - g["capture_rate"] for _, g in points]
+        ax.errorbar(xs, rates, yerr=[low, high], marker="o", capsize=3, label=strategy)
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel("capture rate (95% CI)")
+    ax.set_ylim(-0.02, 1.02)
+    ax.set_xticks(ticks)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7)
+    figure.tight_layout()
+    _save(figure, path)
+
+
+def _numeric(values: Sequence[Any]) -> bool:
+    return all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in values)
+
+
+def _label(summary: dict[str, Any], set_name: str, strategy: str) -> str:
+    """A set's name, with the strategy when the set ran several."""
+    several = len({g["strategy"] for g in summary["groups"] if g["set"] == set_name}) > 1
+    return f"{set_name} / {strategy}" if several else set_name
+
+
+def _collided(g: dict[str, Any]) -> float:
+    return g["runs_with_collisions"] / g["runs"]
+
+
+def _series(groups: Sequence[Any], value: Callable[[Any], float | None]) -> list[float]:
+    """A value of each group, NaN (a gap in a line) where a group or its value is None."""
+    out = []
+    for g in groups:
+        v = None if g is None else value(g)
+        out.append(math.nan if v is None else v)
+    return out
+
+
+def _sweep_lines(summary: dict[str, Any], sets: Sequence[dict[str, Any]], path: Path) -> None:
+    """One swept field: capture rate, median capture iteration and collisions against it.
+
+    A line per set and strategy, with its 95% band (not for the collisions); the sets'
+    base values dotted.
+    """
+    axis = sets[0]["sweep"][0]
+    field, values = axis["field"], axis["values"]
+    numeric = _numeric(values)
+    xs = values if numeric else list(range(len(values)))
+    figure, (rate_ax, median_ax, collided_ax) = plt.subplots(1, 3, figsize=(13, 3.4))
+    for spec in sets:
+        for strategy in _strategies(summary):
+            found = {g["point"][field]: g for g in summary["groups"]
+                     if g["set"] == spec["name"] and g["strategy"] == strategy}
+            if not found:
+                continue
+            groups = [found.get(v) for v in values]
+            label = _label(summary, spec["name"], strategy)
+            line, = rate_ax.plot(xs, _series(groups, lambda g: g["capture_rate"]),
+                                 marker="o", label=label)
+            colour = line.get_color()
+            rate_ax.fill_between(xs, _series(groups, lambda g: g["capture_rate_ci95"][0]),
+                                 _series(groups, lambda g: g["capture_rate_ci95"][1]),
+                                 alpha=0.2, color=colour)
+            median_ax.plot(xs, _series(groups, lambda g: g["capture_iteration_median"]),
+                           marker="o", color=colour)
+            interval = [g and g["capture_iteration_median_ci95"] for g in groups]
+            median_ax.fill_between(xs, _series(interval, lambda ci: ci[0]),
+                                   _series(interval, lambda ci: ci[1]), alpha=0.2,
+                                   color=colour)
+            collided_ax.plot(xs, _series(groups, _collided), marker="o", color=colour)
+    for ax, ylabel in ((rate_ax, "capture rate (95% CI)"),
+                       (median_ax, "median capture iteration (95% CI)"),
+                       (collided_ax, "fraction of runs with a collision")):
+        for base in dict.fromkeys(s["sweep"][0]["base"] for s in sets):
+            if base in values or numeric and _numeric([base]):
+                ax.axvline(base if numeric else values.index(base), color="grey",
+                           linestyle=":", label="base value")
+        if numeric and min(values) > 0 and max(values) >= 10 * min(values):
+            ax.set_xscale("log")
+        ax.set_xticks(xs, [f"{v:g}" if numeric else str(v) for v in values], fontsize=7)
+        ax.xaxis.set_minor_locator(NullLocator())
+        ax.set_xlabel(field)
+        ax.set_ylabel(ylabel, fontsize=8)
+        ax.grid(alpha=0.3)
+    rate_ax.set_ylim(-0.02, 1.02)
+    collided_ax.set_ylim(bottom=-0.02)
+    rate_ax.legend(fontsize=7)
+    figure.tight_layout()
+    _save(figure, path)
+
+
+def _sweep_heatmaps(summary: dict[str, Any], sets: Sequence[dict[str, Any]], path: Path
+                    ) -> None:
+    """Two swept fields: heatmaps of capture rate, median capture iteration, collisions.
+
+    A row per set and strategy, the collisions as the fraction of runs with one; the base
+    point outlined.
+    """
+    (rows_field, rows_values), (cols_field, cols_values) = (
+        (a["field"], a["values"]) for a in sets[0]["sweep"])
+    panels = [(spec, strategy) for spec in sets for strategy in _strategies(summary)
+              if any(g["set"] == spec["name"] and g["strategy"] == strategy
+                     for g in summary["groups"])]
+    figure, axes = plt.subplots(len(panels), 3, figsize=(13, 3.6 * len(panels)),
+                                squeeze=False)
+    maps: list[tuple[str, Callable[[dict[str, Any]], float | None], str, float | None]] = [
+        ("capture rate", lambda g: g["capture_rate"], "viridis", 1.0),
+        ("median capture iteration", lambda g: g["capture_iteration_median"], "viridis_r",
+         None),
+        ("runs with a collision", _collided, "Reds", 1.0)]
+    for (spec, strategy), row in zip(panels, axes, strict=True):
+        found = {(g["point"][rows_field], g["point"][cols_field]): g
+                 for g in summary["groups"]
+                 if g["set"] == spec["name"] and g["strategy"] == strategy}
+        base = tuple(a["base"] for a in spec["sweep"])
+        for ax, (label, value, cmap, top) in zip(row, maps, strict=True):
+            grid = [_series([found.get((r, c)) for c in cols_values], value)
+                    for r in rows_values]
+            image = ax.imshow(grid, cmap=cmap, vmin=0.0 if top else None, vmax=top,
+                              origin="lower", aspect="auto")
+            figure.colorbar(image, ax=ax, fraction=0.05)
+            for i, line in enumerate(grid):
+                for j, v in enumerate(line):
+                    if not math.isnan(v):
+                        red, green, blue, _ = image.cmap(image.norm(v))
+                        dark = 0.299 * red + 0.587 * green + 0.114 * blue < 0.5
+                        ax.text(j, i, f"{v:g}" if label.startswith("median") else
+                                f"{100 * v:.0f}%", ha="center", va="center", fontsize=7,
+                                color="white" if dark else "black")
+            if base[0] in rows_values and base[1] in cols_values:
+                ax.add_patch(Rectangle((cols_values.index(base[1]) - 0.5,
+                                        rows_values.index(base[0]) - 0.5), 1, 1, fill=False,
+                                       edgecolor="red" if cmap != "Reds" else "blue",
+                                       linewidth=2))
+            ax.set_xticks(range(len(cols_values)), [str(v) for v in cols_values], fontsize=7)
+            ax.set_yticks(range(len(rows_values)), [str(v) for v in rows_values], fontsize=7)
+            ax.set_xlabel(cols_field, fontsize=8)
+            ax.set_ylabel(rows_field, fontsize=8)
+            ax.set_title(f"{_label(summary, spec['name'], strategy)}: {label}", fontsize=9)
+    figure.tight_layout()
+    _save(figure, path)
+
+
+def sweep_figure_stem(fields: Sequence[str]) -> str:
+    """The file name (without ``.png``) of a sweep's figure."""
+    return "sweep_" + "_x_".join(fields)
+
+
+def sweep_figures(summary: dict[str, Any], folder: Path) -> list[tuple[str, Path]]:
+    """A figure per sweep of one or two fields (sets of the same axes together)."""
+    sweeps: dict[tuple[Any, ...], list[dict[str, Any]]] = {}
+    for spec in summary["sets"]:
+        if 1 <= len(spec["sweep"]) <= 2:
+            key = tuple((a["field"], tuple(a["values"])) for a in spec["sweep"])
+            sweeps.setdefault(key, []).append(spec)
+    figures: list[tuple[str, Path]] = []
+    for key, sets in sweeps.items():
+        fields = [field for field, _ in key]
+        stem = sweep_figure_stem(fields)
+        taken = sum(p.stem == stem or p.stem.startswith(f"{stem}-") for _, p in figures)
+        path = folder / (f"{stem}-{taken + 1}.png" if taken else f"{stem}.png")
+        figures.append((f"Sweep of {' x '.join(fields)}", path))
+        (_sweep_lines if len(fields) == 1 else _sweep_heatmaps)(summary, sets, path)
+    return figures
+
+
+def write_figures(summary: dict[str, Any], rows: Rows, folder: Path) -> list[tuple[str, Path]]:
+    """Draw every figure the experiment's sets allow; their titles and paths.
+
+    Capture-iteration distributions when there are sets without a sweep; capture rate
+    against the number of robots when there are random-scene sets of one prey with the
+    paper's random walk; against the speed ratio of each prey that flees, on the paper's
+    scene and on random scenes (holonomic sets only: the diff-drive sets are compared with
+    them in the reading); a figure per sweep (:func:`sweep_figures`).
+    """
+    figures = []
+    unswept = [s for s in summary["sets"] if not s["sweep"]]
+    if unswept:
+        figures.append(("Capture-iteration distributions", folder / "capture_iterations.png"))
+        capture_iteration_figure(summary, rows, figures[0][1])
+    holonomic = [s for s in unswept if not _diff_drive(s)]
+    by_robots = [(float(s["robots"]), s["name"]) for s in holonomic
+                 if s["config"] is None and isinstance(s["robots"], int)
+                 and s["prey_count"] == 1 and s["prey"] is None]
+    if by_robots:
+        figures.append(("Capture rate vs number of robots (random scenes)",
+                        folder / "rate_vs_robots.png"))
+        _rate_figure(summary, by_robots, "robots", figures[-1][1])
+    motions = sorted({s["prey"] for s in holonomic if s["speed_ratio"] is not None})
+    for motion in motions:
+        for scenes, label, suffix in ((False, "the paper's scene", ""),
+                                      (True, "random scenes", "_random")):
+            by_speed = [(float(s["speed_ratio"]), s["name"]) for s in holonomic
+                        if s["prey"] == motion and s["speed_ratio"] is not None
+                        and (s["config"] is None) == scenes]
+            if by_speed:
+                figures.append((f"Capture rate vs {motion} prey speed ({label})",
+                                folder / f"rate_vs_speed_{motion}{suffix}.png"))
+                _rate_figure(summary, by_speed, f"{motion} prey speed / hunter max speed",
+                             figures[-1][1])
+    return figures + sweep_figures(summary, folder)
+
+
+def iterations_by_run(rows: Rows) -> dict[RunKey, float]:
+    """The iterations of each run, by its :data:`RunKey`."""
+    return {(r.scenario, r.seed): float(r.iterations) for r in rows}
+
+
+def t_within(t: float, df: int) -> float:
+    """``P(|T| <= t)`` for Student's ``T`` with ``df`` degrees of freedom.
+
+    Abramowitz & Stegun 26.7.3-4, exact for whole ``df``: with ``θ = atan(t/√df)``,
+    ``(2/π)(θ + sin θ cos θ (1 + 2/3 cos²θ + (2·4)/(3·5) cos⁴θ + ...))`` for odd ``df``
+    (the sum to the power ``df - 3``; ``2θ/π`` for 1), ``sin θ (1 + 1/2 cos²θ +
+    (1·3)/(2·4) cos⁴θ + ...)`` for even ``df`` (to the power ``df - 2``).
+    """
+    theta = math.atan(t / math.sqrt(df))
+    c2 = math.cos(theta) ** 2
+    odd = df % 2 == 1
+    term = total = 1.0
+    for k in range(1, (df - 1) // 2 if odd else df // 2):
+        term *= c2 * (2 * k if odd else 2 * k - 1) / (2 * k + 1 if odd else 2 * k)
+        total += term
+    if odd:
+        tail = math.sin(theta) * math.cos(theta) * total if df > 1 else 0.0
+        return 2.0 / math.pi * (theta + tail)
+    return math.sin(theta) * total
+
+
+def t_quantile(confidence: float, df: int) -> float:
+    """The ``t`` with ``P(|T| <= t) = confidence`` (two-sided), by bisection of :func:`t_within`.
+
+    E.g. 12.706 for ``df = 1``, 4.303 for 2, 2.228 for 10, 1.984 for 100 at 95%.
+    """
+    low, high = 0.0, 1.0
+    while t_within(high, df) < confidence:
+        high *= 2.0
+    for _ in range(100):
+        middle = 0.5 * (low + high)
+        low, high = (middle, high) if t_within(middle, df) < confidence else (low, middle)
+    return 0.5 * (low + high)
+
+
+def paired_difference(rows: Rows, set_name: str, first: str, second: str
+                      ) -> tuple[float, float, float, int] | None:
+    """Mean of ``iterations(first) - iterations(second)`` over paired runs: :func:`paired`."""
+    return paired_runs(rows, (set_name, first), (set_name, second))
+
+
+def paired_runs(rows: Rows, first: tuple[str, str], second: tuple[str, str]
+                ) -> tuple[float, float, float, int] | None:
+    """:func:`paired` of two ``(set, strategy)`` groups of the same runs (scene, seed)."""
+    def by_run(group: tuple[str, str]) -> dict[RunKey, float]:
+        return iterations_by_run([r for r in rows if (r.set, r.strategy) == group])
+
+    return paired(by_run(first), by_run(second))
+
+
+def paired(a: Mapping[RunKey, float], b: Mapping[RunKey, float]
+           ) -> tuple[float, float, float, int] | None:
+    """Mean of ``a - b`` over the runs both have, its 95% interval, and n.
+
+    The interval is Student's: ``mean ± t(0.95, n - 1) s/√n``.
+    """
+    keys = sorted(a.keys() & b.keys())
+    if len(keys) < 2:
+        return None
+    diffs = [a[k] - b[k] for k in keys]
+    mean = sum(diffs) / len(diffs)
+    sd = math.sqrt(sum((d - mean) ** 2 for d in diffs) / (len(diffs) - 1))
+    half = t_quantile(0.95, len(diffs) - 1) * sd / math.sqrt(len(diffs))
+    return (mean, mean - half, mean + half, len(diffs))
+
+
+def _pct(value: float) -> str:
+    return f"{100 * value:.1f}%"
+
+
+def _num(value: float | None, digits: int = 3) -> str:
+    return "-" if value is None else f"{value:.{digits}f}"
+
+
+def _it(value: float | None) -> str:
+    return "-" if value is None else f"{value:g}"
+
+
+def group_table(groups: Sequence[dict[str, Any]]) -> str:
+    """A Markdown table of one set's strategies (and grid points, when it has a sweep)."""
+    swept = "point" in groups[0] if groups else False
+    lines = ["| " + ("point | " if swept else "") + "strategy | runs | capture rate (95% CI) "
+             "| median / p90 capture iteration | mean iterations | collisions (runs with) "
+             "| min obstacle clearance | min robot separation | mean path length |",
+             "| --- " * (10 if swept else 9) + "|"]
+    for g in groups:
+        low, high = g["capture_rate_ci95"]
+        point = (", ".join(f"{f}={v}" for f, v in g["point"].items()) + " | ") if swept else ""
+        lines.append(
+            f"| {point}`{g['strategy']}` | {g['runs']} | {_pct(g['capture_rate'])} "
+            f"({_pct(low)}-{_pct(high)}) | {_it(g['capture_iteration_median'])} / "
+            f"{_it(g['capture_iteration_p90'])} | {g['mean_iterations']:.1f} "
+            f"| {g['collisions']} ({g['runs_with_collisions']}) "
+            f"| {_num(g['min_obstacle_clearance'])} | {_num(g['min_robot_separation'])} "
+            f"| {g['mean_path_length']:.1f} |")
+    return "\n".join(lines)
+
+
+def _comparison(rows: Rows, set_name: str, first: str, second: str) -> str | None:
+    result = paired_difference(rows, set_name, first, second)
+    if result is None:
+        return None
+    mean, low, high, n = result
+    interval = f"{mean:+.2f} iterations (95% CI {low:+.2f} to {high:+.2f}, {n} paired runs)"
+    if high < 0:
+        verdict = f"`{first}` is faster"
+    elif low > 0:
+        verdict = f"`{first}` is slower"
+    else:
+        verdict = "no difference detectable"
+    return f"{set_name}: {verdict}, {interval}"
+
+
+def _comparisons(summary: dict[str, Any], rows: Rows, first: str, second: str) -> list[str]:
+    if not {first, second} <= set(summary["strategies"]):
+        return []
+    found = (_comparison(rows, s["name"], first, second) for s in summary["sets"]
+             if not s["sweep"])
+    return [f"- {line}" for line in found if line is not None]
+
+
+CAVEATS = (
+    "- The parameters (docs/parameters.md) were chosen once from reasoning, not tuned "
+    "against these results, and not for the baselines either; a different choice (e.g. "
+    "the leader's motion rule, which the paper does not give) may change the ranking.",
+    "- `no-apf` robots drive through obstacles and each other (the simulation does not "
+    "stop them): every contact event counts, but the capture times after a contact are "
+    "those of robots that a real obstacle would have stopped.",
+    "- The evasive prey moves once per iteration (a jump of speed ratio x v_max x 1 s) "
+    "while the hunters move every control step; it flees only hunters within "
+    "`prey.flee_distance` and otherwise walks like the paper's prey. The maxmin and "
+    "voronoi prey move at every control step and see every hunter.",
+    "- The maxmin and voronoi prey draw no random numbers, nor do `encircle`, `voronoi` and "
+    "`pursuit`: on the paper's one scene every seed of such a pair is the same run, and its "
+    "interval is not a sampling interval.",
+    "- Capture is geometric (min_hunters within the radius, prey inside their hull); "
+    "uncaptured runs stop at the iteration limit, so *mean iterations* is a lower bound "
+    "of the true mean time to capture.",
+)
+
+
+ENCIRCLE_RATE_PAPER = 0.995
+"""Issue 9's target: the capture rate on the paper's scene (random prey)."""
+FLEE_RATE = 0.95
+"""Issue 17's target: ``encircle``'s capture rate against each prey that flees ..."""
+FLEE_RATIO = 1.0
+"""... at this speed ratio, on random scenes."""
+HALF = 0.5
+"""Medians are compared where both strategies capture at least this often."""
+
+
+def _met(ok: bool) -> str:
+    return "met" if ok else "**missed**"
+
+
+def _fast_sets(summary: dict[str, Any], random_scenes: bool | None = None
+               ) -> list[dict[str, Any]]:
+    """The sets of one prey that flees, on random scenes or the paper's (``None``: both)."""
+    return [s for s in summary["sets"] if s["prey"] not in (None, "random")
+            and s.get("prey_count", 1) == 1
+            and (random_scenes is None or (s["config"] is None) == random_scenes)]
+
+
+def encircle_targets(summary: dict[str, Any]) -> list[str]:
+    """The ``encircle`` strategy against its targets, each marked met or missed.
+
+    Issue 9: on the ``paper`` set a capture rate of at least :data:`ENCIRCLE_RATE_PAPER`
+    and a median capture iteration below ``paper``'s and ``pursuit``'s; no contact in any
+    run. Issue 17, on every random-scene set of a prey that flees at :data:`FLEE_RATIO`: a
+    capture rate of at least :data:`FLEE_RATE` with no contact, a higher rate than
+    ``voronoi``'s, and a lower median wherever both capture at least :data:`HALF`.
+    Holonomic sets only (the diff-drive sets have targets of their own).
+    """
+    if "encircle" not in summary["strategies"]:
+        return []
+    groups = {(g["set"], g["strategy"]): g for g in summary["groups"]}
+    lines = ["### `encircle` against its targets", ""]
+    if ("paper", "encircle") in groups:
+        g = groups[("paper", "encircle")]
+        mine = g["capture_iteration_median"]
+        texts, below = [], mine is not None
+        for name in ("paper", "pursuit"):
+            other = groups.get(("paper", name))
+            if other is None or other["capture_iteration_median"] is None:
+                continue
+            texts.append(f"`{name}` {_it(other['capture_iteration_median'])}")
+            below = below and mine is not None and mine < other["capture_iteration_median"]
+        median = (f"against {', '.join(texts)} (target lower than both: {_met(below)})"
+                  if texts else "(no `paper` or `pursuit` capture to compare with)")
+        lines.append(f"- issue 9, paper scene, random prey: capture rate "
+                     f"{_pct(g['capture_rate'])} (target at least {_pct(ENCIRCLE_RATE_PAPER)}: "
+                     f"{_met(g['capture_rate'] >= ENCIRCLE_RATE_PAPER)}); median capture "
+                     f"iteration {_it(mine)} {median}.")
+    for spec in _fast_sets(summary, random_scenes=True):
+        if spec["speed_ratio"] != FLEE_RATIO or _diff_drive(spec) \
+                or (spec["name"], "encircle") not in groups:
+            continue
+        g = groups[(spec["name"], "encircle")]
+        rate = g["capture_rate"]
+        lines.append(f"- issue 17, {spec['name']} (model-free): capture rate {_pct(rate)} "
+                     f"with {g['collisions']} contact events (target at least "
+                     f"{_pct(FLEE_RATE)} and none: "
+                     f"{_met(rate >= FLEE_RATE and g['collisions'] == 0)}).")
+        other = groups.get((spec["name"], "voronoi"))
+        if other is None:
+            continue
+        text = (f"  Against `voronoi`: {_pct(rate)} against {_pct(other['capture_rate'])} "
+                f"(target higher: {_met(rate > other['capture_rate'])}); median "
+                f"{_it(g['capture_iteration_median'])} against "
+                f"{_it(other['capture_iteration_median'])}")
+        if rate >= HALF and other["capture_rate"] >= HALF:
+            assert g["capture_iteration_median"] is not None
+            lower = g["capture_iteration_median"] < other["capture_iteration_median"]
+            text += f" (target lower, both capture at least {_pct(HALF)}: {_met(lower)})."
+        else:
+            text += f" (no median target: not both capture at least {_pct(HALF)})."
+        lines.append(text)
+    holonomic = {s["name"] for s in summary["sets"] if not _diff_drive(s)}
+    mine = [g for (name, strategy), g in groups.items()
+            if strategy == "encircle" and name in holonomic]
+    contacts = sum(g["collisions"] for g in mine)
+    clearances = [g["min_obstacle_clearance"] for g in mine
+                  if g["min_obstacle_clearance"] is not None]
+    clearance = min(clearances) if clearances else None
+    lines += [f"- every set: {contacts} contact events in {sum(g['runs'] for g in mine)} runs, "
+              f"smallest obstacle clearance {_num(clearance)} (target no contact and nobody "
+              f"inside an obstacle: {_met(contacts == 0 and (clearance or 0.0) > 0.0)}).", ""]
+    return lines
+
+
+DIFF_DRIVE_RATE = 0.99
+"""Issue 15's target: ``diff_drive`` on the paper scene, capture rate of ``paper`` and
+``encircle`` (with no contact)."""
+
+
+def _diff_drive(spec: dict[str, Any]) -> bool:
+    return spec.get("drive") == "diff_drive"
+
+
+def _holonomic_twin(spec: dict[str, Any], sets: Sequence[dict[str, Any]]
+                    ) -> dict[str, Any] | None:
+    """The holonomic set that has the same scenes and prey as the diff-drive ``spec``."""
+    def same(s: dict[str, Any]) -> dict[str, Any]:
+        return {k: v for k, v in s.items() if k not in ("name", "drive", "wall_time_s")}
+
+    return next((s for s in sets if not _diff_drive(s) and same(s) == same(spec)), None)
+
+
+def drive_cost(summary: dict[str, Any], rows: Rows) -> list[str]:
+    """What diff-drive robots cost each strategy, set by set, against holonomic ones.
+
+    Capture rate and median capture iteration on both drives, and the paired difference
+    of the iterations a run took (same scene, same seed; diff_drive - holonomic). Then
+    issue 15's target: on the paper scene, ``paper`` and ``encircle`` capture in at least
+    :data:`DIFF_DRIVE_RATE` of the runs with no contact.
+    """
+    groups = {(g["set"], g["strategy"]): g for g in summary["groups"]}
+    pairs = [(twin, spec) for spec in summary["sets"] if _diff_drive(spec)
+             for twin in [_holonomic_twin(spec, summary["sets"])] if twin is not None]
+    if not pairs:
+        return []
+    lines = ["### What the robot model costs (`diff_drive` against `holonomic`)", "",
+             "Capture rate and median capture iteration, holonomic -> diff_drive; the "
+             "paired difference is diff_drive - holonomic in iterations per run (same "
+             "scene and seed; an uncaptured run counts as its limit), with its 95% interval.",
+             "", "| set | strategy | capture rate | median | paired difference |",
+             "| --- | --- | --- | --- | --- |"]
+    for twin, spec in pairs:
+        for strategy in _strategies(summary):
+            hol, diff = groups.get((twin["name"], strategy)), groups.get((spec["name"], strategy))
+            if hol is None or diff is None:
+                continue
+            paired = paired_runs(rows, (spec["name"], strategy), (twin["name"], strategy))
+            difference = "-" if paired is None else \
+                f"{paired[0]:+.2f} ({paired[1]:+.2f} to {paired[2]:+.2f})"
+            lines.append(f"| {twin['name']} | `{strategy}` | {_pct(hol['capture_rate'])} -> "
+                         f"{_pct(diff['capture_rate'])} | "
+                         f"{_it(hol['capture_iteration_median'])} -> "
+                         f"{_it(diff['capture_iteration_median'])} | {difference} |")
+    lines.append("")
+    for strategy in ("paper", "encircle"):
+        g = groups.get(("paper-diff", strategy))
+        if g is not None:
+            ok = g["capture_rate"] >= DIFF_DRIVE_RATE and g["collisions"] == 0
+            lines.append(f"- `{strategy}`, diff_drive, paper scene: capture rate "
+                         f"{_pct(g['capture_rate'])}, {g['collisions']} contacts (target at "
+                         f"least {_pct(DIFF_DRIVE_RATE)} with no contact: {_met(ok)}).")
+    return [*lines, ""]
+
+
+def failures(summary: dict[str, Any]) -> list[str]:
+    """Against the prey that flee: how the runs failed, and the capture with the walls rule.
+
+    Per set and strategy: the capture rate under the paper's rule and under the walls rule
+    (a variant, beside it: the part of the plane beyond the walls counts as part of the
+    enclosure), and the uncaptured runs by where the prey ended, with how many ended flush
+    on a wall, where no hull of robots can hold it.
+    """
+    sets = _fast_sets(summary)
+    if not sets:
+        return []
+    lines = ["### Prey that flee: failures, and the walls rule beside the paper's", "",
+             "A robot's centre keeps a body's radius from every wall, so the hull of any "
+             "robots lies that far inside the walls: a prey *flush on a wall* (nearer to it "
+             "than a body's radius) is never strictly inside it, and the paper's rule cannot "
+             "capture it there, whatever the hunters do. The *walls rule* is a variant, "
+             "reported beside the paper's and never instead: the same robots within the "
+             "capture radius, the prey strictly inside the hull of those robots together "
+             "with the plane beyond the walls (a wall closes the directions in which the "
+             "prey would meet it within the capture radius; away from walls it is the "
+             "paper's rule). Its capture iteration is the first decision state at which it "
+             "holds, in the same runs. Failures: where the prey was at the iteration limit: "
+             "*corner* within the capture radius of two walls, *wall* of one, *obstacle* "
+             "an obstacle's surface within a robot's diameter, else *stalemate*.", "",
+             "| set | strategy | paper's rule (95% CI) | walls rule (95% CI), median "
+             "| failures: corner / wall / obstacle / stalemate | of which flush on a wall |",
+             "| --- | --- | --- | --- | --- | --- |"]
+    for spec in sets:
+        for g in (g for g in summary["groups"] if g["set"] == spec["name"]):
+            low, high = g["capture_rate_ci95"]
+            wall_low, wall_high = g["wall_rule_rate_ci95"]
+            kinds = " / ".join(str(g["failures"][k]) for k in ("corner", "wall", "obstacle",
+                                                              "stalemate"))
+            lines.append(f"| {spec['name']} | `{g['strategy']}` | {_pct(g['capture_rate'])} "
+                         f"({_pct(low)}-{_pct(high)}) | "
+                         f"{_pct(g['wall_rule_captured'] / g['runs'])} ({_pct(wall_low)}-"
+                         f"{_pct(wall_high)}), {_it(g['wall_rule_median'])} | {kinds} "
+                         f"| {g['flush_failures']} |")
+    return [*lines, ""]
+
+
+def sealing_robots(speed_ratio: float) -> int:
+    """The fewest hunters, evenly around a prey ``speed_ratio`` x as fast, that seal it.
+
+    The prey runs for the middle of a gap, ``ρ cos(π/n)`` away; the two hunters beside
+    it, ``ρ sin(π/n)`` from that point, close it first if ``tan(π/n) <= 1/speed_ratio``:
+    ``n >= π / arctan(1/speed_ratio)``.
+    """
+    return math.ceil(math.pi / math.atan(1.0 / speed_ratio) - 1e-9)
+
+
+def sealing(summary: dict[str, Any], rows: Rows) -> list[str]:
+    """For a prey faster than the hunters: the sealing geometry, and rates by pack size."""
+    faster = [s for s in _fast_sets(summary, random_scenes=True)
+              if (s["speed_ratio"] or 0.0) > 1.0]
+    if not faster:
+        return []
+    ratios = sorted({s["speed_ratio"] for s in _fast_sets(summary) if s["speed_ratio"]})
+    lines = ["### A prey faster than the hunters: how many can seal it", "",
+             "Put `n` hunters evenly on a ring of radius `ρ` around a prey `s` times as "
+             "fast. Its best escape is the middle of a gap, `ρ cos(π/n)` away; the two "
+             "hunters beside the gap are `ρ sin(π/n)` from that point and close it first "
+             "when `ρ sin(π/n) <= ρ cos(π/n) / s`, that is `tan(π/n) <= 1/s`, or "
+             "`n >= π / arctan(1/s)`: "
+             + ", ".join(f"{sealing_robots(r)} hunters at {r:g}" for r in ratios)
+             + ". Fewer cannot hold a prey they surround; more can, but only while the ring "
+             "keeps its shape (a hunter that lags opens its gap) and away from walls and "
+             "obstacles, which bend the ring. Below: the capture rate on the random scenes "
+             "by pack size.", ""]
+    for spec in faster:
+        sizes = sorted({r.robots for r in rows if r.set == spec["name"]})
+        lines += [f"{spec['name']} (at least {sealing_robots(spec['speed_ratio'])} hunters "
+                  "needed to seal):", "",
+                  "| strategy | " + " | ".join(f"{n} robots" for n in sizes) + " |",
+                  "| --- | " + " | ".join("---" for _ in sizes) + " |"]
+        for strategy in summary["strategies"]:
+            cells = []
+            for n in sizes:
+                runs = [r for r in rows if r.set == spec["name"]
+                        and r.strategy == strategy and r.robots == n]
+                caught = sum(r.captured for r in runs)
+                cells.append(f"{_pct(caught / len(runs))} of {len(runs)}" if runs else "-")
+            if any(c != "-" for c in cells):
+                lines.append(f"| `{strategy}` | " + " | ".join(cells) + " |")
+        lines.append("")
+    return lines
+
+
+def reading(summary: dict[str, Any], rows: Rows) -> str:
+    """The page's reading, computed from the numbers (module documentation)."""
+    groups = summary["groups"]
+    parts = ["### Does the antagonist speed capture? (`paper` - `no-antagonists`)", "",
+             "Paired difference in iterations per run; negative means the paper's "
+             "antagonists capture sooner.", "",
+             *_comparisons(summary, rows, "paper", "no-antagonists"), "",
+             "### Does the APF prevent collisions? (`paper` against `no-apf`)", ""]
+    for strategy in ("paper", "no-apf"):
+        mine = [g for g in groups if g["strategy"] == strategy]
+        if mine:
+            runs = sum(g["runs"] for g in mine)
+            hit = sum(g["runs_with_collisions"] for g in mine)
+            clearances = [g["min_obstacle_clearance"] for g in mine
+                          if g["min_obstacle_clearance"] is not None]
+            parts.append(
+                f"- `{strategy}`: {sum(g['collisions'] for g in mine)} contact events in "
+                f"{hit} of {runs} runs ({_pct(hit / runs)}); smallest obstacle clearance "
+                f"{_num(min(clearances) if clearances else None)} (negative: inside an "
+                "obstacle).")
+    parts += ["", "Capture time of the two (paired, `paper` - `no-apf`):", "",
+              *_comparisons(summary, rows, "paper", "no-apf"), "",
+              "### Roles against direct pursuit (`paper` - `pursuit`)", "",
+              *_comparisons(summary, rows, "paper", "pursuit"), ""]
+    special = [s for s in summary["sets"]
+               if s["prey"] not in (None, "random") or s.get("prey_count", 1) > 1]
+    if special:
+        parts += ["### Prey that flee and several prey: capture rates", ""]
+        for s in special:
+            rates = ", ".join(f"`{g['strategy']}` {_pct(g['capture_rate'])}" for g in groups
+                              if g["set"] == s["name"])
+            parts.append(f"- {s['name']}: {rates}")
+        parts.append("")
+    parts += encircle_targets(summary)
+    parts += drive_cost(summary, rows)
+    parts += failures(summary)
+    parts += sealing(summary, rows)
+    parts += ["### What these numbers cannot say", "", *CAVEATS]
+    return "\n".join(parts)
+
+
+def where(summary: dict[str, Any]) -> str:
+    """Where the runs ran: the local worker processes and cores, or the cluster."""
+    if summary["cluster"]:
+        return summary["where"]
+    return f"{summary['where']} ({summary['cpu_count']} cores)"
+
+
+def write_doc(path: Path, summary: dict[str, Any], rows: Rows,
+              figures: Sequence[tuple[str, Path]]) -> None:
+    """Write the results page, with its figures copied into ``<path stem>/`` beside it."""
+    folder = path.parent / path.stem
+    folder.mkdir(parents=True, exist_ok=True)
+    lines = ["# Results", "",
+             "Generated by `wolfhunt-experiments` from a fresh run; do not edit by hand. "
+             "The command:", "", "```bash", summary["command"], "```", "",
+             f"{summary['runs_done']} runs in {summary['wall_time_s']:.0f} s wall time on "
+             f"{where(summary)}.", "",
+             "## Strategies", "", "| name | what it does |", "| --- | --- |",
+             *(f"| `{name}` | {text} |" for name, text in summary["strategies"].items()), "",
+             "## Sets", "", "| set | scenes | runs per strategy | prey | wall time |",
+             "| --- | --- | --- | --- | --- |"]
+    for s in summary["sets"]:
+        if s["config"] is not None:
+            scenes = f"`{Path(s['config']).name}`, seeds {s['first_seed']}-" \
+                     f"{s['first_seed'] + s['seeds'] - 1}"
+        else:
+            robots = (f"{s['robots'][0]}-{s['robots'][1]}"
+                      if isinstance(s["robots"], (list, tuple)) else s["robots"])
+            scenes = (f"random {s['size']:g} x {s['size']:g}, {robots} robots, "
+                      f"{s['obstacles'][0]}-{s['obstacles'][1]} obstacles of radius "
+                      f"{s['obstacle_radius'][0]:g}-{s['obstacle_radius'][1]:g}, "
+                      f"{s['seeds']} scenes (seeds {s['first_seed']}-"
+                      f"{s['first_seed'] + s['seeds'] - 1})")
+        if _diff_drive(s):
+            scenes += ", diff-drive robots"
+        count = f"{s.get('prey_count', 1)} x " if s.get("prey_count", 1) > 1 else ""
+        ratio = f", speed ratio {s['speed_ratio']:g}" if s["speed_ratio"] is not None else ""
+        prey = count + (f"{s['prey']}{ratio}" if s["prey"] not in (None, "random")
+                        else "random walk")
+        wall = f"{s['wall_time_s']:.0f} s" if s["wall_time_s"] is not None else "-"
+        lines.append(f"| {s['name']} | {scenes} | {s['seeds']} | {prey} | {wall} |")
+    lines += ["", "## Numbers", "",
+              "Capture iterations are over the captured runs; *mean iterations* counts an "
+              "uncaptured run as its iteration limit. Collisions are contact events (a body "
+              "entering an obstacle or another body); clearances are body to surface and "
+              "body to body, minima over all runs.", ""]
+    for s in summary["sets"]:
+        mine = [g for g in summary["groups"] if g["set"] == s["name"]]
+        lines += [f"### {s['name']}", "", group_table(mine), ""]
+    lines += ["## Figures", ""]
+    for title, figure in figures:
+        shutil.copyfile(figure, folder / figure.name)
+        lines += [f"![{title}]({folder.name}/{figure.name})", ""]
+    lines += ["## Reading", "", reading(summary, rows)]
+    write_text(path, "\n".join(lines).rstrip("\n") + "\n")

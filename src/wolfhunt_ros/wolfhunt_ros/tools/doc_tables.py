@@ -1,0 +1,74 @@
+"""The documentation's tables, generated from the code's own declarations.
+
+The parameter tables come from the parameters' declarations, the topic table from the
+graph's topic declarations (:mod:`.topics`, which the nodes create their endpoints from).
+``python -m wolfhunt_ros.tools.doc_tables`` prints them; a test checks that the README and the
+docs pages hold them as printed, so the documentation cannot drift from the code.
+"""
+
+from __future__ import annotations
+
+from ..core.config import PARAM_SECTIONS
+from ..core.schema import Param, params_of
+from ..graph.support import BRAIN_PARAMS, COMMON_PARAMS
+from ..graph.topics import GRAPH_TOPICS, GraphTopic
+from ..nodes.hunter import HUNTER_PARAMS
+from ..nodes.world import WORLD_PARAMS
+
+
+def scenario_table() -> str:
+    """The scenario file's algorithm parameters: section, key, symbol, unit, range, why."""
+    rows = ["| key | paper symbol | unit | range | default | meaning | why this default |",
+            "| --- | --- | --- | --- | --- | --- | --- |"]
+    for section, cls in PARAM_SECTIONS.items():
+        for p in params_of(cls):
+            rows.append(
+                f"| `{section}.{p.name}` | {p.symbol or '-'} | {p.unit or '-'} "
+                f"| {p.allowed()} | {p.default} | {p.description} | {p.why or '-'} |")
+    return "\n".join(rows)
+
+
+def _node_rows(node: str, params: tuple[Param, ...]) -> list[str]:
+    rows = []
+    for p in params:
+        default = f'"{p.default}"' if isinstance(p.default, str) else f"{p.default}"
+        rows.append(f"| {node} | `{p.name}` | {default} | {p.allowed()} "
+                    f"| {'no' if p.read_only else 'yes'} | {p.description} |")
+    return rows
+
+
+def node_table() -> str:
+    """Every node's ROS parameters."""
+    rows = ["| node | parameter | default | range | settable at run time | meaning |",
+            "| --- | --- | --- | --- | --- | --- |"]
+    rows += _node_rows("world", WORLD_PARAMS)
+    rows += _node_rows("coordinator", (*COMMON_PARAMS, *BRAIN_PARAMS))
+    rows += _node_rows("hunter", HUNTER_PARAMS)
+    return "\n".join(rows)
+
+
+def _topic_row(t: GraphTopic) -> str:
+    name = "`" + t.name.replace("{", "<").replace("}", ">") + "`"
+    if t.examples:
+        name += f" ({t.examples})"
+    kind = "`" + t.msg_type.replace("/msg/", "/") + "`"
+    if t.type_note:
+        kind += f" ({t.type_note})"
+    qos = t.qos.describe() + (f" ({t.qos_note})" if t.qos_note else "")
+    return f"| {name} | {kind} | {qos} | {t.publisher} | {t.subscribers} |"
+
+
+def topic_table() -> str:
+    """Every topic of the graph: name, type, QoS, publisher, subscribers."""
+    rows = ["| topic | type | QoS | publisher | subscribers |",
+            "| --- | --- | --- | --- | --- |"]
+    rows += [_topic_row(t) for t in GRAPH_TOPICS]
+    return "\n".join(rows)
+
+
+if __name__ == "__main__":
+    print(scenario_table())
+    print()
+    print(node_table())
+    print()
+    print(topic_table())

@@ -1,0 +1,60 @@
+"""``wolfhunt-sim``: run one hunt headless, without ROS."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import textwrap
+from collections.abc import Sequence
+
+from ..cli import EXIT_BAD_INPUT, HELP_WIDTH, add_hunt_options, result_line, strategies_help
+from ..core.config import ConfigError, load_with_overrides
+from ..core.engine import run
+from ..core.io import write_json, write_jsonl
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="wolfhunt-sim", description=textwrap.fill(
+            "Run one multi-robot hunt headless (wolf swarm roles + artificial potential "
+            "field) and print its result.", HELP_WIDTH),
+        epilog=strategies_help(), formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--config", help="scenario YAML (default: the paper's scenario, "
+                        "config/paper.yaml)")
+    parser.add_argument("--seed", type=int, help="random seed (overrides the file's seed)")
+    parser.add_argument("--max-iterations", type=int,
+                        help="iteration limit (overrides the file's max_iterations; it is "
+                        "also the max_iteration of eq. 7)")
+    add_hunt_options(parser)
+    parser.add_argument("--summary", help="write the run's summary here (JSON)")
+    parser.add_argument("--trace", help="write one line per iteration here (JSON Lines)")
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point; returns the exit code (0 run completed, 2 bad input)."""
+    args = _parser().parse_args(argv)
+    try:
+        scenario = load_with_overrides(
+            args.config, seed=args.seed, max_iterations=args.max_iterations,
+            strategy=args.strategy, motion=args.prey, speed_ratio=args.prey_speed_ratio)
+    except ConfigError as exc:
+        print(f"wolfhunt-sim: error: {exc}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    result = run(scenario)
+    outputs = [("--trace", args.trace, write_jsonl, result.trace),
+               ("--summary", args.summary, write_json, result.summary)]
+    for option, path, write, data in outputs:
+        if path:
+            try:
+                write(path, data)
+            except OSError as exc:
+                print(f"wolfhunt-sim: error: {option} {path}: cannot be written "
+                      f"({exc.strerror})", file=sys.stderr)
+                return EXIT_BAD_INPUT
+    print(result_line(result.summary))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

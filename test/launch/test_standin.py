@@ -1,0 +1,70 @@
+"""Our brains against another world: ``run_demo.sh --no-world`` and a stand-in world.
+
+The stand-in (``examples/standin_world.py``) imports nothing of wolfhunt: it is written
+from the README's topic contract alone, integrates ``cmd_vel``, walks the prey and judges
+the capture itself.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+from pathlib import Path
+
+from ros_testing import ISOLATION_ENV, processes_mentioning, reserved_domain_id, stop_demo
+from wolfhunt_ros.core.config import default_scenario_path
+
+REPO = Path(__file__).resolve().parents[2]
+DEMO = REPO / "scripts" / "run_demo.sh"
+STANDIN = REPO / "examples" / "standin_world.py"
+#: Bounded waits, generous for a loaded 2-core machine.
+HUNT_SECONDS = 200
+WAIT_SEC = HUNT_SECONDS + 120
+
+
+def test_the_stand_in_world_imports_nothing_of_wolfhunt():
+    source = STANDIN.read_text(encoding="utf-8")
+    assert "wolfhunt_ros" not in source and "wolfhunt_msgs" not in source
+
+
+def test_our_brains_capture_in_a_world_written_from_the_readme(tmp_path):
+    config = tmp_path / "paper.yaml"
+    config.write_text(default_scenario_path().read_text(encoding="utf-8"), encoding="utf-8")
+    result, out = tmp_path / "result.json", tmp_path / "brains"
+    with reserved_domain_id() as domain_id:
+        env = {**os.environ, **ISOLATION_ENV, "ROS_DOMAIN_ID": str(domain_id)}
+        world = subprocess.Popen(
+            [sys.executable, str(STANDIN), "--config", str(config), "--seed", "3",
+             "--max-seconds", str(HUNT_SECONDS), "--result", str(result)],
+            env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+        brains = subprocess.Popen(
+            [str(DEMO), "--no-world", "--config", str(config), "--no-record", "--out",
+             str(out), "--timeout", str(WAIT_SEC)],
+            env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+        try:
+            world_output, _ = world.communicate(timeout=WAIT_SEC)
+            brains.send_signal(signal.SIGINT)
+            brains_output, _ = brains.communicate(timeout=60)
+        finally:
+            stop_demo(brains)
+            if world.poll() is None:
+                world.kill()
+    assert world.returncode == 0, world_output
+    assert brains.returncode == 0, brains_output  # a clean stop
+    outcome = json.loads(result.read_text())
+    assert outcome["captured"], (outcome, world_output)
+    assert outcome["collisions"] == 0, outcome
+    assert "SIGINT: stopping" in brains_output
+    assert processes_mentioning(str(tmp_path)) == []
+
+
+def test_no_world_refuses_the_prey_options(tmp_path):
+    result = subprocess.run([str(DEMO), "--no-world", "--prey", "evasive", "--out",
+                             str(tmp_path / "run")], capture_output=True, text=True,
+                            timeout=WAIT_SEC)
+    assert result.returncode == 2
+    assert result.stderr.count("\n") == 1
+    assert "--prey: with --no-world the prey is the other world's" in result.stderr

@@ -1,0 +1,134 @@
+"""A team across machines: the world on one host, the hunters on two others.
+
+Each host is a Linux network namespace of the test's own (root is needed, as in CI),
+joined by veth links to a bridge in the world's host; nothing leaves the namespaces. DDS
+discovery is configured as docs/graph.md says for several machines: no multicast beyond
+the host (``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST``) and the other hosts named in
+``ROS_STATIC_PEERS``. The lockstep hunt across the hosts reproduces ``wolfhunt-sim``'s
+trace bit for bit. The namespaces are removed even when the test fails.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from collections.abc import Iterator
+from pathlib import Path
+
+import pytest
+
+from ros_testing import ISOLATION_ENV, reserved_domain_id
+from wolfhunt_ros.core.config import default_scenario_path, load_scenario
+from wolfhunt_ros.core.engine import run
+from wolfhunt_ros.core.io import read_jsonl
+from wolfhunt_ros.graph.topics import brain_params, hunter_remaps
+
+#: Bounded waits, generous for a loaded 2-core machine.
+WAIT_SEC = 90.0
+SUBNET = "10.213.{}.{}"
+#: The hosts: name -> the nodes it runs.
+HOSTS = {"w": ("world", "coordinator"), "a": ("robot_1", "robot_2"),
+         "b": ("robot_3", "robot_4")}
+
+
+def ip(*args: str) -> None:
+    subprocess.run(["ip", *args], check=True, capture_output=True, text=True, timeout=30)
+
+
+def netns_available() -> str | None:
+    """Why namespaces cannot be made here, or ``None``."""
+    if os.geteuid() != 0:
+        return "network namespaces need root"
+    if shutil.which("ip") is None:
+        return "no ip command (iproute2)"
+    return None
+
+
+@pytest.fixture
+def hosts() -> Iterator[dict[str, tuple[str, str]]]:
+    """Three namespaces on one bridge: host -> (namespace, address)."""
+    reason = netns_available()
+    if reason is not None:
+        pytest.skip(reason)
+    tag = f"wh{os.getpid() % 100000}"
+    subnet = os.getpid() % 200 + 20
+    made: dict[str, tuple[str, str]] = {}
+    try:
+        for i, host in enumerate(HOSTS, start=1):
+            namespace = f"{tag}-{host}"
+            ip("netns", "add", namespace)
+            made[host] = (namespace, SUBNET.format(subnet, i))
+            ip("-n", namespace, "link", "set", "lo", "up")
+        world_ns = made["w"][0]
+        ip("-n", world_ns, "link", "add", "br0", "type", "bridge")
+        ip("-n", world_ns, "link", "set", "br0", "up")
+        ip("-n", world_ns, "addr", "add", f"{made['w'][1]}/24", "dev", "br0")
+        for host in ("a", "b"):
+            namespace, address = made[host]
+            near, far = f"{tag}{host}w", f"{tag}{host}h"
+            ip("link", "add", near, "type", "veth", "peer", "name", far)
+            ip("link", "set", near, "netns", world_ns)
+            ip("link", "set", far, "netns", namespace)
+            ip("-n", world_ns, "link", "set", near, "master", "br0")
+            ip("-n", world_ns, "link", "set", near, "up")
+            ip("-n", namespace, "addr", "add", f"{address}/24", "dev", far)
+            ip("-n", namespace, "link", "set", far, "up")
+        yield made
+    finally:
+        for namespace, _ in made.values():
+            pids = subprocess.run(["ip", "netns", "pids", namespace], capture_output=True,
+                                  text=True).stdout.split()
+            for pid in pids:
+                try:
+                    os.kill(int(pid), signal.SIGKILL)
+                except (ProcessLookupError, ValueError):
+                    pass
+            subprocess.run(["ip", "netns", "del", namespace], capture_output=True)
+
+
+def test_a_lockstep_team_across_three_hosts_reproduces_the_core(hosts, tmp_path):
+    config = default_scenario_path()
+    trace = tmp_path / "trace.jsonl"
+    common = ["--ros-args", "-p", f"config:={config}"]
+    brains = [*common, *(a for k, v in brain_params(True).items() for a in ("-p", f"{k}:={v}"))]
+    remaps = [a for r in hunter_remaps(True) for a in ("-r", r)]
+    arguments = {
+        "world": ("world", [*common, "-p", f"trace_path:={trace}"]),
+        "coordinator": ("coordinator", brains),
+        **{robot: ("hunter", [*brains, "-r", f"__ns:=/{robot}", *remaps])
+           for robot in ("robot_1", "robot_2", "robot_3", "robot_4")},
+    }
+    peers = ";".join(address for _, address in hosts.values())
+    procs: dict[str, subprocess.Popen[bytes]] = {}
+    with reserved_domain_id() as domain_id:
+        env = {**os.environ, **ISOLATION_ENV, "ROS_DOMAIN_ID": str(domain_id),
+               "ROS_STATIC_PEERS": peers, "ROS_LOG_DIR": str(tmp_path / "ros")}
+        try:
+            for host, nodes in HOSTS.items():
+                for node in nodes:
+                    module, args = arguments[node]
+                    log = (tmp_path / f"{node}.log").open("wb")
+                    procs[node] = subprocess.Popen(
+                        ["ip", "netns", "exec", hosts[host][0], sys.executable, "-m",
+                         f"wolfhunt_ros.nodes.{module}", *args],
+                        env=env, stdout=log, stderr=subprocess.STDOUT,
+                        stdin=subprocess.DEVNULL, start_new_session=True)
+                    log.close()
+            deadline = time.monotonic() + WAIT_SEC
+            while time.monotonic() < deadline and procs["world"].poll() is None:
+                time.sleep(0.1)
+            codes = {node: p.wait(timeout=max(deadline - time.monotonic(), 5.0))
+                     for node, p in procs.items()}
+        finally:
+            for p in procs.values():
+                if p.poll() is None:
+                    os.killpg(p.pid, signal.SIGKILL)
+                    p.wait()
+    logs = {node: Path(tmp_path / f"{node}.log").read_text() for node in procs}
+    assert codes == dict.fromkeys(procs, 0), logs
+    assert "hunt started: 4 of 4 hunters present" in logs["world"], logs["world"]
+    assert read_jsonl(trace) == run(load_scenario(config)).trace  # to the last bit

@@ -1,0 +1,183 @@
+"""``wolfhunt-plot``: figures of a hunt drawn without a display, at their set size."""
+
+from __future__ import annotations
+
+import dataclasses
+import shutil
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from wolfhunt_ros.core.config import Obstacle, default_scenario_path, load_scenario, with_drive
+from wolfhunt_ros.core.engine import run
+from wolfhunt_ros.core.generate import random_scenario
+from wolfhunt_ros.core.io import write_jsonl
+from wolfhunt_ros.tools import plot
+
+FIGURE_SIZE = (960, 720)
+SUMMARY_SIZE = (1440, 1080)
+GIF_SIZE = (576, 432)
+
+
+@pytest.fixture(scope="module")
+def paper():
+    return load_scenario(default_scenario_path())
+
+
+@pytest.fixture(scope="module")
+def hunt_trace(paper):
+    return run(paper, 1).trace
+
+
+def line(iteration, robot, target):
+    return {"iteration": iteration, "target": list(target), "leader": "a",
+            "robots": {"a": {"position": list(robot), "role": "leader",
+                             "behaviour": "preying", "virtual_target": list(robot)}}}
+
+
+def test_distances_of_a_hand_made_trace(paper):
+    # robot at (13, 4), prey at (10, 0): 3-4-5, so 5 m to the prey; the only obstacle is
+    # at the prey's place with radius 1, so 5 - 1 = 4 m to its surface.
+    scenario = dataclasses.replace(paper, obstacles=(Obstacle((10.0, 0.0), 1.0),))
+    hunt = plot.Hunt.from_trace([line(0, (13.0, 4.0), (10.0, 0.0)),
+                                 line(1, (10.0, 1.5), (10.0, 0.0))], scenario)
+    np.testing.assert_allclose(hunt.distance_to_prey(), [[5.0], [1.5]])
+    np.testing.assert_allclose(hunt.obstacle_distance(scenario), [[4.0], [0.5]])
+    assert hunt.iterations.tolist() == [0, 1]
+    assert not hunt.captured  # one robot cannot encircle
+
+
+def test_every_figure_renders_at_its_size_without_a_display(tmp_path, paper, hunt_trace,
+                                                             monkeypatch):
+    monkeypatch.delenv("DISPLAY", raising=False)
+    written = plot.render_all(plot.Hunt.from_trace(hunt_trace, paper), paper, tmp_path, 1)
+    names = {p.name for p in written}
+    assert names == {"trajectories.png", "best_cost.png", "distance_to_prey.png",
+                     "distance_to_obstacles.png", "roles.png", "hunt.png", "hunt.gif"}
+    for path in written:
+        with Image.open(path) as image:
+            if path.name == "hunt.gif":
+                assert image.size == GIF_SIZE
+                assert image.n_frames == len(hunt_trace)
+            elif path.name == "hunt.png":
+                assert image.size == SUMMARY_SIZE
+            else:
+                assert image.size == FIGURE_SIZE, path.name
+
+
+def test_the_cli_reads_a_run_folder(tmp_path, paper, hunt_trace):
+    write_jsonl(tmp_path / "trace.jsonl", hunt_trace)
+    shutil.copy(default_scenario_path(), tmp_path / "scenario.yaml")
+    assert plot.main([str(tmp_path), "--no-gif"]) == 0
+    assert (tmp_path / "plots" / "hunt.png").is_file()
+    assert not (tmp_path / "plots" / "hunt.gif").exists()
+
+
+def test_the_summary_title_names_the_run_s_seed_only_when_it_is_known(paper):
+    hunt = plot.Hunt.from_trace([line(0, (13.0, 4.0), (10.0, 0.0)),
+                                 line(1, (10.0, 1.5), (10.0, 0.0))], paper)
+    assert plot.summary_title(hunt, 3) == "1 robots, seed 3: not captured after 1 iterations"
+    assert plot.summary_title(hunt, None) == "1 robots: not captured after 1 iterations"
+
+
+def test_the_seed_is_the_run_s_not_the_config_s(tmp_path, paper):
+    # A wolfhunt-sim --seed 3 trace of the paper's config (whose own seed is 0).
+    assert paper.seed == 0
+    trace = tmp_path / "trace.jsonl"
+    write_jsonl(trace, run(paper, 3).trace)
+    config = str(default_scenario_path())
+    assert plot.load_input(trace, config)[3] is None  # only the config: the seed is unknown
+    (tmp_path / "summary.json").write_text('{"seed": 3}')
+    assert plot.load_input(trace, config)[3] == 3  # the run's summary says it
+    (tmp_path / "summary.json").write_text("not JSON")
+    assert plot.load_input(trace, config)[3] is None
+    # A run folder: the scenario.yaml beside the trace is the run's own, with its seed.
+    (tmp_path / "summary.json").unlink()
+    (tmp_path / "scenario.yaml").write_text(
+        default_scenario_path().read_text(encoding="utf-8").replace("seed: 0", "seed: 3"))
+    assert plot.load_input(tmp_path, None)[3] == 3
+
+
+def test_a_trace_without_its_scenario_is_refused(tmp_path, hunt_trace, capsys):
+    write_jsonl(tmp_path / "trace.jsonl", hunt_trace)
+    assert plot.main([str(tmp_path / "trace.jsonl")]) == 2
+    err = capsys.readouterr().err
+    assert "--config" in err and "scenario.yaml" in err
+
+
+def test_a_missing_input_is_refused(tmp_path, capsys):
+    assert plot.main([str(tmp_path / "nothing.jsonl")]) == 2
+    assert "does not exist" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize(("text", "words"), [
+    ("", "has no line"),
+    ('{"iteration": 0}\n', "is not a trace of this scenario (KeyError"),
+    ("[1, 2]\n", "is not a trace of this scenario"),
+])
+def test_what_is_not_a_trace_is_refused(tmp_path, capsys, text, words):
+    (tmp_path / "trace.jsonl").write_text(text)
+    shutil.copy(default_scenario_path(), tmp_path / "scenario.yaml")
+    assert plot.main([str(tmp_path / "trace.jsonl")]) == 2
+    err = capsys.readouterr().err
+    assert words in err and str(tmp_path / "trace.jsonl") in err and "Traceback" not in err
+
+
+def test_an_unwritable_output_folder_is_refused(tmp_path, capsys, hunt_trace):
+    write_jsonl(tmp_path / "trace.jsonl", hunt_trace)
+    shutil.copy(default_scenario_path(), tmp_path / "scenario.yaml")
+    (tmp_path / "file").write_text("")
+    assert plot.main([str(tmp_path), "-o", str(tmp_path / "file" / "plots")]) == 2
+    assert "--out" in capsys.readouterr().err
+
+
+def test_diff_drive_robots_are_drawn_as_arrows_along_their_headings(tmp_path, paper):
+    scenario = with_drive(paper, "diff_drive")
+    trace = run(scenario, 1).trace
+    hunt = plot.Hunt.from_trace(trace, scenario)
+    assert hunt.headings is not None and hunt.headings.shape == (len(trace), 4)
+    assert hunt.headings[0].tolist() == [trace[0]["robots"][n]["heading"] for n in hunt.names]
+    assert plot.Hunt.from_trace(run(paper, 1).trace, paper).headings is None
+    fig, ax = plot.plt.subplots()
+    plot.draw_trajectories(ax, hunt, scenario)
+    start, end = (c for c in ax.collections if isinstance(c, plot.Quiver))
+    np.testing.assert_array_equal(start.get_offsets(), hunt.positions[0])
+    np.testing.assert_array_equal(end.get_offsets(), hunt.positions[-1])
+    np.testing.assert_allclose(start.U, np.cos(hunt.headings[0]))
+    np.testing.assert_allclose(start.V, np.sin(hunt.headings[0]))
+    plot.plt.close(fig)
+    written = plot.render_all(hunt, scenario, tmp_path, 0)
+    with Image.open(next(p for p in written if p.name == "hunt.gif")) as image:
+        assert image.size == GIF_SIZE and image.n_frames == len(trace)
+
+
+def two_prey_line(iteration, robot, prey, targets, caught):
+    drawn = line(iteration, robot, targets[0])
+    drawn.update(targets=[list(t) for t in targets], caught=caught, leaders=["a", None])
+    drawn["robots"]["a"]["prey"] = prey
+    return drawn
+
+
+def test_with_several_prey_each_robot_is_measured_to_its_own_prey(paper):
+    # robot a hunts prey 1 at (10, 0) from (13, 4): 5 m (3-4-5); prey 0 is caught at
+    # iteration 1, where a has turned to prey 0 at (0, 0) from (3, 4): 5 m again.
+    hunt = plot.Hunt.from_trace([
+        two_prey_line(0, (13.0, 4.0), 1, [(0.0, 0.0), (10.0, 0.0)], [None, None]),
+        two_prey_line(1, (3.0, 4.0), 0, [(0.0, 0.0), (10.0, 1.0)], [1, None])], paper)
+    np.testing.assert_allclose(hunt.distance_to_prey(), [[5.0], [5.0]])
+    np.testing.assert_allclose(hunt.best_cost(), [[np.hypot(13.0, 4.0), 5.0],
+                                                  [5.0, np.hypot(7.0, 3.0)]])
+    assert hunt.caught == (1, None) and not hunt.captured
+    assert hunt.capture_position(0).tolist() == [0.0, 0.0]
+    assert hunt.capture_position(1) is None
+
+
+def test_a_two_prey_hunt_is_drawn(tmp_path):
+    scenario = random_scenario(0, 6, 6, n_prey=2)
+    result = run(scenario, 0)
+    hunt = plot.Hunt.from_trace(result.trace, scenario)
+    assert hunt.caught == tuple(p["capture_iteration"] for p in result.summary["prey"])
+    assert hunt.captured == result.summary["captured"]
+    with Image.open(plot.summary_figure(hunt, scenario, tmp_path / "hunt.png", 0)) as image:
+        assert image.size == SUMMARY_SIZE
