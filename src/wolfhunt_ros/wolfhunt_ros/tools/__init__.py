@@ -1,1 +1,7 @@
-"""tools."""
+"""The command-line tools: stand-ins for the ros2 CLI and the ways to look at a hunt.
+
+``wolfhunt-sim`` (:mod:`.sim`, headless), ``wolfhunt-record``, ``wolfhunt-echo``,
+``wolfhunt-bag`` (info, play; the bag files themselves in :mod:`.bagfile`),
+``wolfhunt-plot``, ``wolfhunt-view`` (the live view) and the docs' generated tables
+(:mod:`.doc_tables`). It may import the core, ``graph/`` and ``nodes/``; never ``launch/``.
+"""
