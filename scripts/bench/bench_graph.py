@@ -16,7 +16,7 @@ Three measurements, in one run, printed as tables and written to ``--out`` (JSON
   processes are the ones the launcher lists in the run's ``logs/pids.json``.
 
 Every measurement runs under ``SCHED_BATCH``, as the launcher runs the graph's processes
-(``launcher.batch_scheduled``). Not a test: the defaults take about three minutes
+(``launch.processes.batch_scheduled``). Not a test: the defaults take about three minutes
 (``--quick``: every table at small sizes, about half a minute). ``ROS_DOMAIN_ID`` picks the
 domain.
 """
@@ -46,7 +46,8 @@ from wolfhunt_ros.core.config import default_scenario_path, load_scenario, scena
 from wolfhunt_ros.core.generate import random_scenario
 from wolfhunt_ros.graph.convert import odometry_msg, pose_of, step_of
 from wolfhunt_ros.graph.support import STREAM_QOS, NodeExecutor
-from wolfhunt_ros.launch.demo import DEFAULT_ENV, batch_scheduled
+from wolfhunt_ros.launch.demo import DEFAULT_ENV
+from wolfhunt_ros.launch.processes import batch_scheduled
 from wolfhunt_ros.nodes.inprocess import build_graph
 
 PING_TOPIC, PONG_TOPIC = "/bench/ping", "/bench/pong"

@@ -24,7 +24,7 @@ from pathlib import Path
 
 from wolfhunt_ros.core.config import default_scenario_path
 from wolfhunt_ros.graph.topics import ROBOT_CMD_VEL, ROBOT_DECISION, ROBOT_ODOM, ROBOT_POSE, STEP
-from wolfhunt_ros.launch.demo import PIDS_FILE
+from wolfhunt_ros.launch.supervisor import PIDS_FILE
 from wolfhunt_ros.tools.bagfile import bag_counts, read_bag
 
 REPO = Path(__file__).resolve().parents[2]

@@ -23,7 +23,7 @@ from wolfhunt_ros.core.io import read_jsonl
 from wolfhunt_ros.core.strategy import STRATEGIES
 from wolfhunt_ros.graph.topics import STEP
 from wolfhunt_ros.launch import demo as launcher
-from wolfhunt_ros.launch.demo import PIDS_FILE, RECORDER
+from wolfhunt_ros.launch.supervisor import PIDS_FILE, RECORDER
 from wolfhunt_ros.tools.bagfile import bag_counts, trace_from_bag
 
 REPO = Path(__file__).resolve().parents[2]

@@ -33,7 +33,7 @@ from wolfhunt_msgs.msg import RoleArray
 from wolfhunt_ros.core.config import default_scenario_path
 from wolfhunt_ros.graph.support import topic_qos
 from wolfhunt_ros.graph.topics import ROLES
-from wolfhunt_ros.launch.demo import RECORDER, RESPAWN_LIMIT, ExitPolicy
+from wolfhunt_ros.launch.supervisor import RECORDER, RESPAWN_LIMIT, ExitPolicy
 
 REPO = Path(__file__).resolve().parents[2]
 DEMO = REPO / "scripts" / "run_demo.sh"

@@ -16,7 +16,9 @@ from ros_testing import reserved_domain_id
 from wolfhunt_ros.core.config import default_scenario_path, load_scenario
 from wolfhunt_ros.core.engine import run
 from wolfhunt_ros.core.io import write_jsonl
-from wolfhunt_ros.launch.demo import PIDS_FILE, ForkedProcess, Picture, Supervisor, may_fork
+from wolfhunt_ros.launch.picture import Picture
+from wolfhunt_ros.launch.processes import ForkedProcess, may_fork
+from wolfhunt_ros.launch.supervisor import PIDS_FILE, Supervisor
 
 #: A stand-in node module: says what it was started with, then does what its arguments say.
 NODE = """
@@ -153,9 +155,9 @@ def test_a_supervisor_the_system_refuses_batch_scheduling_starts_its_processes_a
 
 def test_a_process_may_fork_its_nodes_until_it_runs_dds():
     # In a new interpreter: this one may run DDS already (the ROS tests).
-    probe = ("from wolfhunt_ros.launch.demo import may_fork; import rclpy; print(may_fork()); "
-             "rclpy.init(); node = rclpy.create_node('probe'); print(may_fork()); "
-             "node.destroy_node(); rclpy.shutdown()")
+    probe = ("from wolfhunt_ros.launch.processes import may_fork; import rclpy; "
+             "print(may_fork()); rclpy.init(); node = rclpy.create_node('probe'); "
+             "print(may_fork()); node.destroy_node(); rclpy.shutdown()")
     with reserved_domain_id() as domain_id:
         result = subprocess.run([sys.executable, "-c", probe], capture_output=True,
                                 text=True, timeout=WAIT_SEC,

@@ -40,7 +40,8 @@ from wolfhunt_ros.graph.topics import (
     brain_params,
     hunter_remaps,
 )
-from wolfhunt_ros.launch.demo import DEFAULT_ENV, Supervisor
+from wolfhunt_ros.launch.demo import DEFAULT_ENV
+from wolfhunt_ros.launch.supervisor import Supervisor
 
 WAIT_SEC = 120.0
 ROBOTS = ("robot_1", "robot_2", "robot_3", "robot_4")

@@ -22,27 +22,20 @@ that cannot serve on its port included).
 from __future__ import annotations
 
 import argparse
-import contextlib
-import importlib
 import json
-import multiprocessing
 import os
 import re
 import resource
 import signal
-import subprocess
 import sys
 import textwrap
 import time
-import traceback
-from collections import Counter
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from datetime import UTC, datetime
-from multiprocessing.connection import Connection
 from pathlib import Path
 from types import FrameType
-from typing import Any, NoReturn
+from typing import Any
 
 import yaml
 
@@ -63,25 +56,26 @@ from ..core.config import (
     load_with_overrides,
     scenario_to_dict,
 )
-from ..core.io import read_jsonl, write_json
+from ..core.io import read_jsonl
 from ..graph.topics import TARGET_CMD_VEL, brain_params, graph_topics, hunter_remaps
 from ..tools.bagfile import BagError, counts_in, opened_bag, trace_in
 from ..tools.view import SERVING
+from .picture import Picture
+from .processes import POLL_SEC, may_fork
+from .supervisor import (
+    DEFAULT_ON_NODE_EXIT,
+    ON_NODE_EXIT,
+    RECORDER,
+    RESPAWN_DELAY_SEC,
+    RESPAWN_LIMIT,
+    ExitPolicy,
+    Exits,
+    Supervisor,
+)
 
-GRACE_SEC = 5.0
-#: How often the launcher looks at its processes: a user waits up to this for each end.
-POLL_SEC = 0.02
-RECORDER = "recorder"
 VIEW = "view"
 #: The layout of the live view, for Foxglove and Lichtblick.
 VIEW_LAYOUT = "docs/wolfhunt_layout.json"
-#: What ``--on-node-exit`` does when a hunter or the coordinator ends before the hunt.
-ON_NODE_EXIT = ("stop", "continue", "respawn")
-DEFAULT_ON_NODE_EXIT = "continue"
-#: ``respawn``: restarts of one node at most, the first this long after it ended, each
-#: next one twice as long after.
-RESPAWN_LIMIT = 3
-RESPAWN_DELAY_SEC = 1.0
 #: ``--prey teleop``: the prey obeys a Twist on /target/cmd_vel (the world's prey:=teleop).
 TELEOP = "teleop"
 DEFAULT_ENV = {
@@ -151,313 +145,6 @@ def _default_out(seed: int) -> Path:
         n += 1
         candidate = base / f"{stamp}-seed{seed}-{n}"
     return candidate
-
-
-#: The run's processes, ``{label: pid}``, in its ``logs/`` (for tools that watch them).
-PIDS_FILE = "pids.json"
-
-
-class Supervisor:
-    """The processes of one run, each in its own process group.
-
-    Each start rewrites ``logs/pids.json`` with the pid of every process started.
-
-    With ``fork``, a process is forked from this one after its module was imported here,
-    so that the graph's processes share one import of rclpy, NumPy and the nodes' code
-    instead of each paying for its own (about half a second of CPU each, which seven
-    processes on 2 cores wait for at every start); only a process that runs no DDS itself
-    may fork (:func:`may_fork`). Without ``fork``, each process is a new interpreter
-    (``python -m``).
-    """
-
-    def __init__(self, log_dir: Path, env: dict[str, str], fork: bool = False) -> None:
-        self.log_dir = log_dir
-        self.env = env
-        self.fork = fork
-        self.procs: dict[str, subprocess.Popen[bytes] | ForkedProcess] = {}
-        self._specs: dict[str, tuple[str, list[str]]] = {}
-
-    def start(self, label: str, module: str, args: Sequence[str]) -> None:
-        """Start ``python -m module args...``, logging to ``logs/<label>.log``.
-
-        The process runs under ``SCHED_BATCH`` where :func:`batch_scheduled` can set it.
-        """
-        self._specs[label] = (module, list(args))
-        log_path = self.log_dir / f"{label}.log"  # a restart's log follows
-        with batch_scheduled():
-            if self.fork:
-                self.procs[label] = ForkedProcess.start(module, list(args), log_path,
-                                                        self.env, label)
-            else:
-                with log_path.open("ab") as log:
-                    self.procs[label] = subprocess.Popen(
-                        [sys.executable, "-m", module, *args], stdin=subprocess.DEVNULL,
-                        stdout=log, stderr=subprocess.STDOUT, env=self.env,
-                        start_new_session=True)
-        write_json(self.log_dir / PIDS_FILE, {name: p.pid for name, p in self.procs.items()})
-
-    def restart(self, label: str) -> int:
-        """Start ``label`` again with its own arguments; return its new pid."""
-        self.start(label, *self._specs[label])
-        return self.procs[label].pid
-
-    def ended(self) -> list[str]:
-        """Labels of processes that have ended."""
-        return [label for label, p in self.procs.items() if p.poll() is not None]
-
-    def stop_all(self, last: Sequence[str] = ()) -> list[str]:
-        """Stop every process still running, those named in ``last`` after the others.
-
-        Return the ones that needed SIGKILL.
-        """
-        first = [label for label in self.procs if label not in last]
-        return self._stop(first) + self._stop([label for label in last if label in self.procs])
-
-    def _stop(self, labels: Sequence[str]) -> list[str]:
-        killed = []
-        for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGKILL):
-            running = [(label, self.procs[label]) for label in labels
-                       if self.procs[label].poll() is None]
-            if not running:
-                break
-            for label, p in running:
-                try:
-                    os.killpg(p.pid, sig)
-                except ProcessLookupError:
-                    continue
-                if sig is signal.SIGKILL:
-                    killed.append(label)
-            deadline = time.monotonic() + GRACE_SEC
-            while time.monotonic() < deadline and any(p.poll() is None for _, p in running):
-                time.sleep(POLL_SEC)
-        for label in labels:
-            self.procs[label].wait()
-        return killed
-
-
-@contextlib.contextmanager
-def batch_scheduled() -> Iterator[None]:
-    """Run the block with this thread under ``SCHED_BATCH``: the processes it starts inherit it.
-
-    On one machine a graph's processes are many, and each message a process publishes
-    wakes each process that subscribes to it. Under the default policy a woken process
-    preempts the one that publishes, so a world sending a step's poses is taken off the CPU
-    after each, and a hunter runs once for each pose. Under ``SCHED_BATCH`` a woken process
-    does not preempt: the sender finishes its burst, and the others then take several
-    messages at each wake (docs/performance.md, "Benchmarks"). The child inherits the
-    policy, and so does every thread it starts.
-
-    Only a thread under the default policy (``SCHED_OTHER``) switches, and it switches back
-    after the block (which any user may do); a thread under another policy, or where the
-    system refuses the switch, starts its processes under its own policy.
-    """
-    switched = False
-    if os.sched_getscheduler(0) == os.SCHED_OTHER:
-        try:
-            os.sched_setscheduler(0, os.SCHED_BATCH, os.sched_param(0))
-            switched = True
-        except OSError:
-            pass
-    try:
-        yield
-    finally:
-        if switched:
-            os.sched_setscheduler(0, os.SCHED_OTHER, os.sched_param(0))
-
-
-def may_fork() -> bool:
-    """Whether this process may fork the graph's processes: it runs no DDS.
-
-    A fork copies memory, not threads: the child of a process whose DDS threads run could
-    find their locks held and hang. Fast DDS names its threads ``dds.*``; the launcher as a
-    program runs none, a test or a tool that calls :func:`main` may.
-    """
-    for task in Path("/proc/self/task").iterdir():
-        try:
-            if (task / "comm").read_text().startswith("dds."):
-                return False
-        except OSError:  # the thread ended meanwhile
-            continue
-    return True
-
-
-class ForkedProcess:
-    """A child forked from this process to run a module, like ``python -m`` would.
-
-    It has the part of :class:`subprocess.Popen`'s interface the supervisor and its users
-    need: ``pid``, ``returncode``, ``poll()`` and ``wait()``.
-    """
-
-    #: The signals held back while forking: the child must not run the parent's handlers.
-    SIGNALS = frozenset({signal.SIGINT, signal.SIGTERM})
-
-    def __init__(self, pid: int) -> None:
-        self.pid = pid
-        self.returncode: int | None = None
-
-    @classmethod
-    def start(cls, module: str, args: list[str], log_path: Path, env: dict[str, str],
-              name: str = "") -> ForkedProcess:
-        """Import ``module`` here (once), then fork a child that runs its ``main()``.
-
-        The child is like what ``Popen([python, -m, module, *args], start_new_session=True)``
-        with stdin from ``/dev/null`` and stdout and stderr appended to ``log_path`` would
-        start, in ``env``: in a session of its own, with the default SIGINT and SIGTERM
-        handlers, and no other descriptor. Unlike it, its command line is this process's
-        (its name, ``/proc/<pid>/comm``, is ``name``; this returns once the session and
-        the name are set), and it ends with ``os._exit``: no ``atexit`` handler runs.
-        """
-        importlib.import_module(module)
-        _load_type_support()
-        for stream in (sys.stdout, sys.stderr):
-            stream.flush()  # else the child would write the parent's pending output again
-        ready, told = os.pipe()  # the child says it has its own session
-        held = signal.pthread_sigmask(signal.SIG_BLOCK, cls.SIGNALS)
-        pid = os.fork()
-        if pid == 0:  # pragma: no cover - the child; its end is os._exit
-            os.close(ready)
-            _run_forked(module, args, log_path, env, name, told, held)
-        signal.pthread_sigmask(signal.SIG_SETMASK, held)
-        os.close(told)
-        os.read(ready, 1)  # nothing (EOF) if the child ended first
-        os.close(ready)
-        return cls(pid)
-
-    def poll(self) -> int | None:
-        """The exit code (negative: killed by that signal) once it ended, else ``None``."""
-        if self.returncode is None:
-            pid, status = os.waitpid(self.pid, os.WNOHANG)
-            if pid:
-                self.returncode = os.waitstatus_to_exitcode(status)
-        return self.returncode
-
-    def wait(self, timeout: float | None = None) -> int:
-        """Wait until it ends (at most ``timeout`` s: then :class:`subprocess.TimeoutExpired`)."""
-        deadline = None if timeout is None else time.monotonic() + timeout
-        while (code := self.poll()) is None:
-            if deadline is not None and time.monotonic() > deadline:
-                raise subprocess.TimeoutExpired(f"pid {self.pid}", timeout or 0.0)
-            time.sleep(POLL_SEC)
-        return code
-
-
-def _load_type_support() -> None:
-    """Load the C type support of every ROS message and service type imported so far.
-
-    rclpy loads it when a node first uses a type (a few tens of milliseconds for the first
-    type of a package); loaded here, before a fork, it is loaded once for every child.
-    """
-    from rclpy.type_support import check_for_type_support  # noqa: PLC0415 - fork path only
-
-    for name, module in list(sys.modules.items()):
-        if "._" in name and name.split(".")[-2] in ("msg", "srv"):
-            for value in vars(module).values():
-                if type(value).__name__.startswith("Metaclass_"):
-                    check_for_type_support(value)
-
-
-def _run_forked(module: str, args: list[str], log_path: Path, env: dict[str, str],
-                name: str, told: int, held: set[int | signal.Signals]
-                ) -> NoReturn:  # pragma: no cover - runs in the forked child
-    """The child of :meth:`ForkedProcess.start`: set up as a new process would be, run.
-
-    It comes with SIGINT and SIGTERM blocked; a signal the parent's process group got since
-    the fork is dropped (``SIG_IGN``), not handled by the parent's handlers.
-    """
-    code = 1
-    try:
-        os.setsid()
-        for sig in ForkedProcess.SIGNALS:
-            signal.signal(sig, signal.SIG_IGN)
-        signal.signal(signal.SIGINT, signal.default_int_handler)
-        signal.signal(signal.SIGTERM, signal.SIG_DFL)
-        signal.pthread_sigmask(signal.SIG_SETMASK, held)
-        if name:
-            Path("/proc/self/comm").write_text(name[:15], encoding="utf-8")
-        os.write(told, b"s")
-        log = os.open(log_path, os.O_WRONLY | os.O_CREAT | os.O_APPEND, 0o644)
-        null = os.open(os.devnull, os.O_RDONLY)
-        os.dup2(null, 0)
-        os.dup2(log, 1)
-        os.dup2(log, 2)
-        os.closerange(3, resource.getrlimit(resource.RLIMIT_NOFILE)[0])
-        # New streams on the new descriptors: the parent's may be anything (a test's capture).
-        sys.stdin = open(0, closefd=False)  # noqa: SIM115 - the process's own, never closed
-        sys.stdout = open(1, "w", buffering=1, closefd=False)  # noqa: SIM115
-        sys.stderr = open(2, "w", buffering=1, closefd=False)  # noqa: SIM115
-        os.environ.clear()
-        os.environ.update(env)
-        sys.argv = [str(Path(sys.modules[module].__file__ or module)), *args]
-        try:
-            status: object = sys.modules[module].main()
-        except SystemExit as exc:
-            status = exc.code
-        # As the interpreter ends on sys.exit(status): None is 0, a text is printed and 1.
-        if status is not None and not isinstance(status, int):
-            print(status, file=sys.stderr)
-        code = status if isinstance(status, int) else int(status is not None)
-    except BaseException:
-        traceback.print_exc()
-    finally:
-        for stream in (sys.stdout, sys.stderr):
-            try:
-                stream.flush()
-            except (OSError, ValueError):
-                pass
-        os._exit(code)
-
-
-@dataclass
-class NodeExit:
-    """A node's process that ended before the hunt did, and what was done about it."""
-
-    label: str
-    code: int
-    after_sec: float
-    action: str  # "stop", "continue", "respawn" or "gave up" (respawned too often)
-    respawn_at: float | None = None
-    respawned_after_sec: float | None = None
-
-    def describe(self) -> str:
-        """How it ended: ``exit code 1``, ``killed by SIGKILL``."""
-        if self.code < 0:
-            return f"killed by {signal.Signals(-self.code).name}"
-        return f"exit code {self.code}"
-
-
-class ExitPolicy:
-    """What ``--on-node-exit`` does with each node that ends before the hunt.
-
-    A world or recorder that ends, or a node refusing its configuration (exit code 2: it
-    would refuse it again), always stops the run; otherwise ``stop`` stops it,
-    ``continue`` goes on without the node, and ``respawn`` restarts it
-    :data:`RESPAWN_LIMIT` times at most, :data:`RESPAWN_DELAY_SEC` after it ended,
-    doubling each time, then goes on without it.
-    """
-
-    def __init__(self, policy: str) -> None:
-        self.policy = policy
-        self.exits: list[NodeExit] = []
-        self._restarts: Counter[str] = Counter()
-
-    def on_exit(self, label: str, code: int, after_sec: float) -> NodeExit:
-        """Decide about ``label``, which ended with ``code`` ``after_sec`` into the run."""
-        if label in ("world", RECORDER) or code == EXIT_BAD_INPUT or self.policy == "stop":
-            event = NodeExit(label, code, after_sec, "stop")
-        elif self.policy == "continue":
-            event = NodeExit(label, code, after_sec, "continue")
-        elif self._restarts[label] >= RESPAWN_LIMIT:
-            event = NodeExit(label, code, after_sec, "gave up")
-        else:
-            delay = RESPAWN_DELAY_SEC * 2 ** self._restarts[label]
-            self._restarts[label] += 1
-            event = NodeExit(label, code, after_sec, "respawn", after_sec + delay)
-        self.exits.append(event)
-        return event
-
-    def restarts(self, label: str) -> int:
-        """How often ``label`` was respawned so far."""
-        return self._restarts[label]
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -674,69 +361,6 @@ def _supervise(supervisor: Supervisor, args: argparse.Namespace, scenario: Scena
     return outcome, killed
 
 
-class Exits:
-    """The nodes' ends during a run, handled as the ``--on-node-exit`` policy says."""
-
-    def __init__(self, supervisor: Supervisor, policy: ExitPolicy) -> None:
-        self.supervisor = supervisor
-        self.policy = policy
-        self.handled: set[int] = set()  # pids whose end was dealt with
-        self.respawns: list[NodeExit] = []
-
-    def handle(self, now: float) -> bool:
-        """Deal with the nodes that ended since the last call; tell whether to stop.
-
-        Nodes end by themselves (code 0) once they hear the hunt is over; any other end,
-        or a recorder gone before the world, goes to the policy. ``now``: seconds into
-        the run.
-        """
-        procs = self.supervisor.procs
-        stop = False
-        for label in self.supervisor.ended():
-            proc = procs[label]
-            code = proc.poll()
-            if label == "world" or proc.pid in self.handled or code is None:
-                continue
-            self.handled.add(proc.pid)
-            if code == 0 and label != RECORDER:
-                continue
-            event = self.policy.on_exit(label, code, now)
-            print(f"run_demo: {_exit_line(event, self.policy, self.supervisor)}",
-                  file=sys.stderr)
-            stop = stop or event.action == "stop"
-            if event.action == "respawn":
-                self.respawns.append(event)
-        return stop
-
-    def respawn_due(self, now: float) -> None:
-        """Restart the nodes whose respawn delay is over at ``now``."""
-        for event in [e for e in self.respawns if e.respawn_at is not None
-                      and now >= e.respawn_at]:
-            self.respawns.remove(event)
-            pid = self.supervisor.restart(event.label)
-            event.respawned_after_sec = now
-            print(f"run_demo: {event.label} respawned (pid {pid}, restart "
-                  f"{self.policy.restarts(event.label)} of {RESPAWN_LIMIT})", file=sys.stderr)
-
-
-def _exit_line(event: NodeExit, policy: ExitPolicy, supervisor: Supervisor) -> str:
-    """What ``run_demo`` says when a node ends before the hunt does."""
-    what = f"{event.label} ended before the hunt did ({event.describe()}, after " \
-           f"{event.after_sec:.1f} s)"
-    if event.action == "stop":
-        why = ("it refused its configuration" if event.code == EXIT_BAD_INPUT
-               else "the run needs it" if event.label in ("world", RECORDER)
-               else "--on-node-exit stop")
-        return f"{what}; {why}: stopping; see {supervisor.log_dir}"
-    if event.action == "continue":
-        return f"{what}; the hunt goes on without it"
-    if event.action == "gave up":
-        return f"{what}; respawned {RESPAWN_LIMIT} times already: the hunt goes on without it"
-    assert event.respawn_at is not None
-    return (f"{what}; respawning it in {event.respawn_at - event.after_sec:g} s "
-            f"(restart {policy.restarts(event.label)} of {RESPAWN_LIMIT})")
-
-
 def _report_outages(summary: dict[str, Any], policy: ExitPolicy) -> None:
     """The nodes that ended before the hunt, and the iterations the hunt went without them."""
     for event in policy.exits:
@@ -831,97 +455,6 @@ def _report_bag(path: Path, trace_path: Path | None) -> bool:
     print(f"run_demo: bag: {sum(counts.values())} messages on {len(counts)} topics in {path}"
           + (", the whole run" if trace_path is not None else ""))
     return True
-
-
-class Picture:
-    """``hunt.png``, drawn in a child process while the launcher goes on.
-
-    :meth:`prepare` forks the child early, at a lower priority, so that it imports
-    matplotlib while the hunt runs, mostly on the CPU time the graph leaves; :meth:`start`
-    tells it to draw, once the trace is complete; :meth:`finish` waits for it (or draws
-    here, if it was never told).
-    """
-
-    #: The drawing child's niceness: low enough that its import delays no step of the
-    #: hunt, not so low that its drawing, after the hunt, waits for the bag check (with the
-    #: idle policy it did, on 2 cores: 0.2-0.3 s longer).
-    NICE = 5
-
-    def __init__(self, trace_path: Path, scenario: Scenario, path: Path) -> None:
-        self.trace_path, self.scenario, self.path = trace_path, scenario, path
-        self._process: multiprocessing.process.BaseProcess | None = None
-        self._go: Connection | None = None
-        self._told = False
-
-    def prepare(self) -> None:
-        """Fork the drawing child; it waits to be told to draw."""
-        context = multiprocessing.get_context("fork")
-        theirs, self._go = context.Pipe(duplex=False)
-        self._process = context.Process(
-            target=_draw_when_told,
-            args=(theirs, self._go, self.trace_path, self.scenario, self.path), daemon=True)
-        self._process.start()
-        theirs.close()
-
-    def start(self) -> None:
-        """Draw now (the trace must be complete)."""
-        if self._process is not None and self._go is not None and self.trace_path.is_file():
-            try:
-                self._go.send(True)
-            except OSError:  # the child is gone (it could not import matplotlib?)
-                return  # finish() draws here
-            self._told = True
-
-    def finish(self) -> None:
-        """Draw now if the child was not told to; wait for it; say where it is."""
-        self.cancel()
-        if not self._told:
-            _draw(self.trace_path, self.scenario, self.path)
-        code = 0 if not self._told or self._process is None else self._process.exitcode
-        if code == 0:
-            print(f"run_demo: summary picture {self.path}")
-        else:
-            print(f"run_demo: the summary picture could not be drawn (exit code {code})",
-                  file=sys.stderr)
-
-    def cancel(self) -> None:
-        """Let the child go (drawing if it was told to, else at once) and wait for it."""
-        if self._go is not None:
-            self._go.close()
-            self._go = None
-        if self._process is not None:
-            if not self._told:
-                self._process.terminate()  # it may still be importing
-            self._process.join()
-
-
-def _draw_when_told(go: Connection, parents: Connection, trace_path: Path,
-                    scenario: Scenario, path: Path) -> None:
-    """The drawing child: import the plotting code, then draw if ``go`` says so.
-
-    ``parents``, the parent's end of the pipe, is closed here, so that the parent's closing
-    it without a word ends the child.
-    """
-    parents.close()
-    # The pipe says when to draw and when to end: a Ctrl-C to the launcher's process group
-    # is the launcher's to handle (which then closes the pipe).
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-    os.nice(Picture.NICE)
-    from ..tools import plot  # noqa: F401, PLC0415 - matplotlib, imported while the hunt runs
-
-    try:
-        told = go.recv()
-    except EOFError:
-        return
-    if told:
-        _draw(trace_path, scenario, path)
-
-
-def _draw(trace_path: Path, scenario: Scenario, path: Path) -> None:
-    from ..tools.plot import Hunt, summary_figure  # noqa: PLC0415 - matplotlib only when drawing
-
-    summary_figure(Hunt.from_trace(read_jsonl(trace_path), scenario), scenario, path,
-                   scenario.seed)
 
 
 #: A ROS log line's wall-clock stamp and text: ``[INFO] [1797371906.37] [world]: ...``.
