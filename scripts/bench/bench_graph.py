@@ -44,7 +44,7 @@ from soak import processes_of, rss_kib
 
 from wolfhunt_ros.core.config import default_scenario_path, load_scenario, scenario_to_dict
 from wolfhunt_ros.core.generate import random_scenario
-from wolfhunt_ros.graph.convert import odometry_msg, pose_of, step_of
+from wolfhunt_ros.graph.convert import odometry_to_msg, pose_from_msg, step_from_stamp
 from wolfhunt_ros.graph.support import STREAM_QOS, NodeExecutor
 from wolfhunt_ros.launch.demo import DEFAULT_ENV
 from wolfhunt_ros.launch.processes import batch_scheduled
@@ -70,7 +70,7 @@ def pong() -> None:
     done = []
 
     def on_ping(msg: Odometry) -> None:
-        step = step_of(pose_of(msg)[2] or 0, PERIOD)
+        step = step_from_stamp(pose_from_msg(msg)[2] or 0, PERIOD)
         if step == STOP_STEP:
             done.append(True)
         answer = Twist()
@@ -112,7 +112,7 @@ def round_trip(samples: int) -> dict[str, Any]:
         for k in range(samples + 100):
             if k == 100:
                 cpu = time.process_time() + (cpu_ticks(child.pid) or 0) / TICKS
-            msg = odometry_msg(start_point, (0.0, 0.0, 0.0), k, PERIOD, "robot_1/base_link")
+            msg = odometry_to_msg(start_point, (0.0, 0.0, 0.0), k, PERIOD, "robot_1/base_link")
             start = time.perf_counter()
             publisher.publish(msg)
             deadline = time.monotonic() + 1.0
@@ -123,7 +123,7 @@ def round_trip(samples: int) -> dict[str, Any]:
             elif k >= 100:
                 times.append(time.perf_counter() - start)
         cpu = time.process_time() + (cpu_ticks(child.pid) or 0) / TICKS - cpu
-        publisher.publish(odometry_msg(start_point, (0.0, 0.0, 0.0), STOP_STEP, PERIOD, "stop"))
+        publisher.publish(odometry_to_msg(start_point, (0.0, 0.0, 0.0), STOP_STEP, PERIOD, "stop"))
         child.wait(timeout=10.0)
     finally:
         if child.poll() is None:

@@ -26,23 +26,22 @@ from wolfhunt_ros.graph.convert import (
     RING_FIELDS,
     SLOT_FIELDS,
     decision_from_msg,
-    decision_msg,
-    decision_problem,
-    header,
-    hunted_of,
-    odometry_cdr,
-    odometry_msg,
+    decision_to_msg,
+    header_to_msg,
+    hunted_from_msg,
+    odometry_to_cdr,
+    odometry_to_msg,
     pack_roles_from_msg,
     pose_from_cdr,
-    pose_from_point,
-    pose_of,
-    role_array_msg,
+    pose_from_msg,
+    pose_to_msg,
     roles_from_msg,
-    roles_problem,
-    sim_time,
-    step_msg,
-    step_of,
+    roles_to_msg,
+    sim_time_to_msg,
+    step_from_stamp,
+    step_to_msg,
 )
+from wolfhunt_ros.graph.validate import decision_problem, roles_problem
 
 PAPER = load_scenario(default_scenario_path())
 ENCIRCLE = with_hunt_overrides(PAPER, "encircle", None, None)
@@ -51,7 +50,7 @@ D_CONV = convergence_distance(PAPER.workspace, PAPER.wsa.convergence)
 
 
 def assignment_msg(roles: RoleState, positions, target=(9.0, 11.5)) -> RoleArray:
-    return role_array_msg(roles, 3, 30, NAMES, np.asarray(positions, dtype=float), target,
+    return roles_to_msg(roles, 3, 30, NAMES, np.asarray(positions, dtype=float), target,
                           D_CONV, PAPER.control_period, prey=0, packs=1)
 
 
@@ -126,12 +125,12 @@ def pose_message(pose_type: str, x: float, y: float, step: int, frame: str,
                  orientation=(0.0, 1.0)):
     """A message of ``pose_type`` at ``(x, y)`` with ``orientation``, stamped with ``step``."""
     if pose_type == "odometry":
-        return odometry_msg((x, y), (0.25, -0.5, 1.5), step, PAPER.control_period, frame,
+        return odometry_to_msg((x, y), (0.25, -0.5, 1.5), step, PAPER.control_period, frame,
                             orientation)
-    pose = pose_from_point((x, y), orientation)
+    pose = pose_to_msg((x, y), orientation)
     if pose_type == "pose":
         return pose
-    stamped = PoseStamped(header=header(step, PAPER.control_period), pose=pose)
+    stamped = PoseStamped(header=header_to_msg(step, PAPER.control_period), pose=pose)
     stamped.header.frame_id = frame
     return stamped
 
@@ -146,10 +145,10 @@ def test_a_pose_read_from_its_bytes_is_the_pose_deserialised(pose_type, x, y, st
     msg = pose_message(pose_type, x, y, step, frame, orientation)
     data = serialize_message(msg)
     read = pose_from_cdr(data, pose_type)
-    assert read == pose_of(deserialize_message(data, POSE_TYPES[pose_type]))
+    assert read == pose_from_msg(deserialize_message(data, POSE_TYPES[pose_type]))
     point, yaw, stamp = read
     assert point == (x, y) and yaw == orientation  # bit for bit
-    assert stamp is None if pose_type == "pose" else step_of(stamp, PAPER.control_period) \
+    assert stamp is None if pose_type == "pose" else step_from_stamp(stamp, PAPER.control_period) \
         == step
 
 
@@ -164,8 +163,8 @@ def test_a_big_endian_pose_is_read_and_another_encoding_is_left_to_the_deseriali
 def test_the_step_of_a_sim_time_is_the_step_it_was_made_of(rate):
     period = 1.0 / rate
     for step in (0, 1, 2, 29, 30, 12345, 10**7):
-        stamp = sim_time(step, period)
-        assert step_of(stamp.sec * 1_000_000_000 + stamp.nanosec, period) == step
+        stamp = sim_time_to_msg(step, period)
+        assert step_from_stamp(stamp.sec * 1_000_000_000 + stamp.nanosec, period) == step
 
 
 @settings(max_examples=100)
@@ -173,9 +172,9 @@ def test_the_step_of_a_sim_time_is_the_step_it_was_made_of(rate):
        st.text(alphabet="ab_/1", max_size=21))
 def test_odometry_packed_as_bytes_is_the_message(x, y, vx, vy, stamp_ns, frame):
     orientation = (0.6, 0.8)
-    data = odometry_cdr((x, y), (vx, vy, vx - vy), stamp_ns, frame, orientation)
+    data = odometry_to_cdr((x, y), (vx, vy, vx - vy), stamp_ns, frame, orientation)
     step = stamp_ns  # a period of 1 ns: any stamp is a step's
-    expected = odometry_msg((x, y), (vx, vy, vx - vy), step, 1e-9, frame, orientation)
+    expected = odometry_to_msg((x, y), (vx, vy, vx - vy), step, 1e-9, frame, orientation)
     assert deserialize_message(data, Odometry) == expected
     # the same length as rclpy's own bytes (which leave the padding bytes undefined)
     assert len(data) == len(serialize_message(expected))
@@ -189,14 +188,14 @@ def test_each_packs_roles_and_each_robots_prey_survive_their_messages():
                                                [True, True])
     for k, roles in enumerate(packs.roles):
         members = packs.members(k)
-        msg = role_array_msg(roles, 3, 30, members, positions[[names.index(n) for n in members]],
+        msg = roles_to_msg(roles, 3, 30, members, positions[[names.index(n) for n in members]],
                              scenario.target.starts[k], D_CONV, PAPER.control_period, prey=k,
                              packs=2)
         assert roles_problem(msg, scenario) is None
         assert pack_roles_from_msg(msg) == PackRoles(3, k, 2, roles)
     decision = Decision(Role.ANTAGONIST, Behaviour.SEARCHING, (1.0 / 3.0, 5e-324))
-    msg = decision_msg("robot_2", 4, decision, 1, sim_time(40, 0.1))
+    msg = decision_to_msg("robot_2", 4, decision, 1, sim_time_to_msg(40, 0.1))
     assert decision_problem(msg, scenario) is None
     assert decision_from_msg(msg) == (1, decision)
-    assert step_msg(40, 4, True, ["robot_2"], [False, True], 0.1).hunted == [False, True]
-    assert hunted_of(HuntStatus(prey_capture_iteration=[3, -1])) == [False, True]
+    assert step_to_msg(40, 4, True, ["robot_2"], [False, True], 0.1).hunted == [False, True]
+    assert hunted_from_msg(HuntStatus(prey_capture_iteration=[3, -1])) == [False, True]

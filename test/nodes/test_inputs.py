@@ -15,16 +15,7 @@ from ros_testing import spin_until
 from wolfhunt_msgs.msg import HunterDecision, RoleArray, RoleAssignment, Step
 from wolfhunt_ros.core.config import default_scenario_path, load_scenario, with_hunt_overrides
 from wolfhunt_ros.core.coordinator import Coordinator
-from wolfhunt_ros.graph.convert import (
-    decision_problem,
-    odometry_msg,
-    pose_problem,
-    role_array_msg,
-    roles_problem,
-    step_msg,
-    step_problem,
-    twist_problem,
-)
+from wolfhunt_ros.graph.convert import odometry_to_msg, roles_to_msg, step_to_msg
 from wolfhunt_ros.graph.support import COMMAND_QOS, STREAM_QOS
 from wolfhunt_ros.graph.topics import (
     PREY_ODOM,
@@ -33,6 +24,13 @@ from wolfhunt_ros.graph.topics import (
     STEP,
     brain_params,
     hunter_remaps,
+)
+from wolfhunt_ros.graph.validate import (
+    decision_problem,
+    pose_problem,
+    roles_problem,
+    step_problem,
+    twist_problem,
 )
 from wolfhunt_ros.nodes.hunter import HunterNode
 from wolfhunt_ros.nodes.inprocess import build_graph
@@ -55,19 +53,19 @@ def test_bad_poses_are_named(point, words):
 
 def test_good_messages_pass():
     assert pose_problem("pose", (20.0, 0.0), PAPER) is None  # on the wall is inside
-    assert step_problem(step_msg(3, 0, False, ["robot_2", "robot_1"], [True], 0.1),
+    assert step_problem(step_to_msg(3, 0, False, ["robot_2", "robot_1"], [True], 0.1),
                         PAPER) is None
     assert decision_problem(HunterDecision(robot="robot_1", role=2, behaviour=3), PAPER) is None
 
 
 def test_a_step_of_other_robots_is_rejected():
     assert "['robot_9'] are not robots of this scenario" in step_problem(
-        step_msg(3, 0, False, ["robot_1", "robot_9"], [True], 0.1), PAPER)
+        step_to_msg(3, 0, False, ["robot_1", "robot_9"], [True], 0.1), PAPER)
     assert "name a robot twice" in step_problem(
-        step_msg(3, 0, False, ["robot_1", "robot_1"], [True], 0.1), PAPER)
+        step_to_msg(3, 0, False, ["robot_1", "robot_1"], [True], 0.1), PAPER)
     assert "the world runs in real time, this node in lockstep" in step_problem(
-        step_msg(3, 0, False, None, [True], 0.1), PAPER)
-    assert step_problem(step_msg(3, 0, False, ["robot_1"], [True, False], 0.1), PAPER) \
+        step_to_msg(3, 0, False, None, [True], 0.1), PAPER)
+    assert step_problem(step_to_msg(3, 0, False, ["robot_1"], [True, False], 0.1), PAPER) \
         == "hunted has 2 entries for the 1 prey of this scenario"
 
 
@@ -113,7 +111,7 @@ def ring_roles(change=None) -> RoleArray:
     """The coordinator's first roles under encircle (a ring), changed by ``change(msg)``."""
     positions = np.array([r.start for r in PAPER.robots])
     roles = Coordinator(ENCIRCLE).assign(NAMES, positions, PAPER.target.start)
-    msg = role_array_msg(roles, 0, 0, NAMES, positions, PAPER.target.start, 3.0,
+    msg = roles_to_msg(roles, 0, 0, NAMES, positions, PAPER.target.start, 3.0,
                          PAPER.control_period, prey=0, packs=1)
     if change is not None:
         change(msg)
@@ -190,11 +188,11 @@ class FakeLockstepWorld:
         """Step ``step``'s poses (robot ``bad[0]`` at ``bad[1]``) and its barrier."""
         for i, robot in enumerate(PAPER.robots):
             point = bad[1] if bad is not None and bad[0] == i else robot.start
-            self.odom[i].publish(odometry_msg(point, (0.0, 0.0, 0.0), step,
+            self.odom[i].publish(odometry_to_msg(point, (0.0, 0.0, 0.0), step,
                                               PAPER.control_period, "b"))
-        self.target.publish(odometry_msg(PAPER.target.start, (0.0, 0.0, 0.0), step,
+        self.target.publish(odometry_to_msg(PAPER.target.start, (0.0, 0.0, 0.0), step,
                                          PAPER.control_period, "t"))
-        self.barrier.publish(step_msg(step, 0, False, ["robot_1"], [True],
+        self.barrier.publish(step_to_msg(step, 0, False, ["robot_1"], [True],
                                       PAPER.control_period))
 
 

@@ -12,7 +12,7 @@ from rclpy.parameter import Parameter
 from ros_testing import spin_until
 from wolfhunt_msgs.msg import HunterDecision, RoleArray, RoleAssignment, Step
 from wolfhunt_ros.core.config import default_scenario_path, load_scenario
-from wolfhunt_ros.graph.convert import odometry_msg, step_msg
+from wolfhunt_ros.graph.convert import odometry_to_msg, step_to_msg
 from wolfhunt_ros.graph.support import COMMAND_QOS, DECISION_QOS, LATCHED_QOS, STREAM_QOS
 from wolfhunt_ros.graph.topics import (
     PREY_ODOM,
@@ -87,9 +87,9 @@ def test_a_hunter_without_roles_holds_its_position(ros_context, ros_node):
                                                 for p in publishers), WAIT_SEC)
         period = scenario.control_period
         for robot in scenario.robots:
-            odom[robot.name].publish(odometry_msg(robot.start, (0.0, 0.0, 0.0), 0, period, "b"))
-        target.publish(odometry_msg(scenario.target.start, (0.0, 0.0, 0.0), 0, period, "t"))
-        barrier.publish(step_msg(0, 0, True, ["robot_1"], [True], period))
+            odom[robot.name].publish(odometry_to_msg(robot.start, (0.0, 0.0, 0.0), 0, period, "b"))
+        target.publish(odometry_to_msg(scenario.target.start, (0.0, 0.0, 0.0), 0, period, "t"))
+        barrier.publish(step_to_msg(0, 0, True, ["robot_1"], [True], period))
         assert spin_until(executor, lambda: bool(decisions and commands), WAIT_SEC), \
             "the hunter never answered"
     finally:

@@ -24,7 +24,7 @@ from ..core.drive import yaw_quaternions
 from ..core.types import Point, Ring
 from ..core.world import prey_name
 from ..core.wsa import Role
-from .convert import point_msg
+from .convert import point_to_msg
 
 ROLE_COLOURS: Mapping[Role | None, tuple[float, float, float]] = {
     Role.LEADER: (0.85, 0.1, 0.1),
@@ -65,7 +65,7 @@ def _lines(stamp: Time, ns: str, marker_id: int, kind: int, points: Sequence[Poi
     """A marker drawn through ``points`` (map coordinates), e.g. a line strip or an arrow."""
     marker = _marker(stamp, ns, marker_id, kind, (0.0, 0.0), (width, 0.0, 0.0), rgb, alpha)
     marker.pose.position.z = 0.0
-    marker.points = [point_msg(p) for p in points]
+    marker.points = [point_to_msg(p) for p in points]
     return marker
 
 

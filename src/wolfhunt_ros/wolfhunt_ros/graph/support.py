@@ -45,7 +45,7 @@ from ..core.config import (
 from ..core.schema import Bound, Param
 from ..core.types import Point
 from ..core.world import prey_name
-from .convert import POSE_TYPES, pose_from_cdr, pose_of, pose_problem, step_of
+from .convert import POSE_TYPES, pose_from_cdr, pose_from_msg, step_from_stamp
 from .topics import (
     COMMANDS,
     DECISIONS,
@@ -57,6 +57,7 @@ from .topics import (
     GraphTopic,
     QosSpec,
 )
+from .validate import pose_problem
 
 #: Longest wait of a finishing node for its last messages to be acknowledged.
 FLUSH_SEC = 2.0
@@ -326,12 +327,12 @@ def subscribe_poses(node: Node, scenario: Scenario, values: dict[str, Any],
 
         def callback(data: bytes) -> None:
             read = pose_from_cdr(data, pose_type)
-            point, orientation, stamp = read if read is not None else pose_of(
+            point, orientation, stamp = read if read is not None else pose_from_msg(
                 deserialize_message(data, msg_type))
             if guard.accepts(resolved, pose_problem(f"pose of {who}", point, scenario,
                                                     orientation)):
                 on_pose(who, point, orientation,
-                        None if stamp is None else step_of(stamp, period))
+                        None if stamp is None else step_from_stamp(stamp, period))
         node.create_subscription(msg_type, topic, callback, qos, raw=True)
 
     for name in scenario.robot_names:

@@ -36,7 +36,7 @@ from ..core.pacing import StepInbox, fresh
 from ..core.types import Array, Point
 from ..core.world import prey_name
 from ..core.wsa import convergence_distance
-from ..graph.convert import hunted_of, role_array_msg, status_problem, step_problem
+from ..graph.convert import hunted_from_msg, roles_to_msg
 from ..graph.support import (
     BRAIN_PARAMS,
     COMMON_PARAMS,
@@ -48,6 +48,7 @@ from ..graph.support import (
     topic_qos,
 )
 from ..graph.topics import ROLES, STATUS, STEP
+from ..graph.validate import status_problem, step_problem
 
 
 class CoordinatorNode(Node):
@@ -102,7 +103,7 @@ class CoordinatorNode(Node):
     def _on_status(self, msg: HuntStatus) -> None:
         if not self.guard.accepts(STATUS.name, status_problem(msg, self.scenario)):
             return
-        self.hunted = hunted_of(msg)
+        self.hunted = hunted_from_msg(msg)
         if msg.state != HuntStatus.RUNNING:
             self.finished = True
 
@@ -144,7 +145,7 @@ class CoordinatorNode(Node):
                                        + (f", prey {k}" if len(targets) > 1 else ""))
             members = packs.members(k)
             rows = [names.index(n) for n in members]
-            self.roles_pub.publish(role_array_msg(
+            self.roles_pub.publish(roles_to_msg(
                 roles, iteration, step, members, positions[rows], targets[k], self.d_conv,
                 self.scenario.control_period, prey=k, packs=len(assigned)))
 

@@ -50,14 +50,7 @@ from ..core.schema import Bound, Param
 from ..core.types import Point
 from ..core.world import prey_name
 from ..core.wsa import Decision
-from ..graph.convert import (
-    decision_msg,
-    pack_roles_from_msg,
-    roles_problem,
-    sim_time,
-    step_problem,
-    twist_msg,
-)
+from ..graph.convert import decision_to_msg, pack_roles_from_msg, sim_time_to_msg, twist_to_msg
 from ..graph.support import (
     BRAIN_PARAMS,
     COMMON_PARAMS,
@@ -70,6 +63,7 @@ from ..graph.support import (
     topic_qos,
 )
 from ..graph.topics import ROBOT_CMD_VEL, ROBOT_DECISION, ROLES, STATUS, STEP
+from ..graph.validate import roles_problem, step_problem
 
 HUNTER_PARAMS = (
     *COMMON_PARAMS,
@@ -215,7 +209,7 @@ class HunterNode(Node):
                 + ("keeping the last roles" if waiting.roles else "holding position"))
         if state.decision or self.brain.decision is None:
             self._decide(state.iteration, state.positions, state.targets, waiting.roles,
-                         sim_time(state.step, self.scenario.control_period))
+                         sim_time_to_msg(state.step, self.scenario.control_period))
         if self.robot in state.active:
             # A strategy that steers at every control step does so from the step's own
             # state, but at a decision state (as the headless loop).
@@ -268,12 +262,12 @@ class HunterNode(Node):
         else:
             self.brain.decide(iteration, positions, targets[roles.prey], roles.roles)
         assert self.brain.decision is not None
-        self.decision_pub.publish(decision_msg(self.robot, iteration, self.brain.decision,
+        self.decision_pub.publish(decision_to_msg(self.robot, iteration, self.brain.decision,
                                                roles.prey if roles else 0, stamp))
 
     def _command(self, command: tuple[float, float]) -> None:
         """Send ``command`` as the robot's Twist (what it means depends on the drive)."""
-        self.cmd_vel_pub.publish(twist_msg(twist_fields(self.scenario.robot.drive, command)))
+        self.cmd_vel_pub.publish(twist_to_msg(twist_fields(self.scenario.robot.drive, command)))
         self._moving = command != (0.0, 0.0)
 
 

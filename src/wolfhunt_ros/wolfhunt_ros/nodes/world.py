@@ -74,18 +74,15 @@ from ..core.wsa import Role
 from ..graph.convert import (
     IDENTITY,
     decision_from_msg,
-    decision_problem,
-    header,
-    odometry_cdr,
+    header_to_msg,
+    odometry_to_cdr,
     pack_roles_from_msg,
-    point_msg,
-    pose_from_point,
-    roles_problem,
-    sim_time,
+    point_to_msg,
+    pose_to_msg,
     sim_time_ns,
-    step_msg,
-    twist_fields_of,
-    twist_problem,
+    sim_time_to_msg,
+    step_to_msg,
+    twist_from_msg,
 )
 from ..graph.markers import scene_markers
 from ..graph.support import (
@@ -113,6 +110,7 @@ from ..graph.topics import (
     STEP,
     TARGET_CMD_VEL,
 )
+from ..graph.validate import decision_problem, roles_problem, twist_problem
 
 WORLD_PARAMS = (
     *COMMON_PARAMS,
@@ -238,7 +236,7 @@ class WorldNode(Node):
         if not self.guard.accepts(ROBOT_CMD_VEL.of(name), twist_problem("cmd_vel", msg)):
             return
         # The command a robot of the scenario's drive takes from the Twist.
-        command = command_from_twist(self.scenario.robot.drive, *twist_fields_of(msg))
+        command = command_from_twist(self.scenario.robot.drive, *twist_from_msg(msg))
         if not self.lockstep:
             self.cmd_vel[name] = (*command, time.monotonic())
         elif self.started and not self.finished and self.pacer.on_velocity(name, command):
@@ -275,7 +273,7 @@ class WorldNode(Node):
     def _on_target_cmd(self, msg: Twist) -> None:
         if not self.guard.accepts(TARGET_CMD_VEL.name, twist_problem("cmd_vel", msg)):
             return
-        vx, vy, _ = twist_fields_of(msg)
+        vx, vy, _ = twist_from_msg(msg)
         self.target_cmd = (vx, vy, time.monotonic())
 
     # -- pacing -------------------------------------------------------------------------
@@ -471,8 +469,8 @@ class WorldNode(Node):
         for k, name in enumerate(self.prey):
             self._publish_pose(self.prey_pose_pubs[k], self.prey_odom_pubs[k],
                                world.targets[k], (0.0, 0.0, 0.0), name, IDENTITY)
-        self.clock_pub.publish(Clock(clock=sim_time(world.step, period)))
-        self.step_pub.publish(step_msg(world.step, world.iteration, self.hunt.decision_due,
+        self.clock_pub.publish(Clock(clock=sim_time_to_msg(world.step, period)))
+        self.step_pub.publish(step_to_msg(world.step, world.iteration, self.hunt.decision_due,
                                        self.pacer.expected if self.lockstep else None,
                                        [caught is None for caught in world.caught], period))
 
@@ -480,9 +478,9 @@ class WorldNode(Node):
                       name: str, orientation: Any) -> None:
         # Only to subscribers: nobody may want the plain poses (or the odometry) at all.
         if pose_pub.get_subscription_count():
-            pose_pub.publish(pose_from_point(position, orientation))
+            pose_pub.publish(pose_to_msg(position, orientation))
         if odom_pub.get_subscription_count():
-            odom_pub.publish(odometry_cdr(position, twist, sim_time_ns(
+            odom_pub.publish(odometry_to_cdr(position, twist, sim_time_ns(
                 self.hunt.world.step, self.scenario.control_period), f"{name}/base_link",
                 orientation))
 
@@ -503,15 +501,15 @@ class WorldNode(Node):
         # The last capture, once every prey is caught (with one prey: the capture).
         last = max(range(len(self.prey)), key=lambda k: (world.caught[k] or 0, k))
         self.status_pub.publish(HuntStatus(
-            header=header(world.step, self.scenario.control_period), state=state,
+            header=header_to_msg(world.step, self.scenario.control_period), state=state,
             iteration=world.iteration, step=world.step, captured=captured,
             capture_iteration=world.caught[last] if captured else -1,
-            capture_position=point_msg(world.targets[last] if captured else (0.0, 0.0)),
+            capture_position=point_to_msg(world.targets[last] if captured else (0.0, 0.0)),
             leader=packs.first.leader if packs else "",
             encircling=list(capture.encircling) if capture else [],
             best_cost=world.best_cost(),
             prey_capture_iteration=[-1 if c is None else c for c in world.caught],
-            prey_positions=[point_msg(t) for t in world.targets]))
+            prey_positions=[point_to_msg(t) for t in world.targets]))
 
     def _publish_markers(self) -> None:
         """The scene's markers, while anyone subscribes (volatile: no one else could get them)."""
@@ -523,7 +521,7 @@ class WorldNode(Node):
         for pack in packs.roles if packs else ():
             roles.update(pack.roles if pack else {})
         self.marker_pub.publish(scene_markers(
-            self.scenario, sim_time(world.step, self.scenario.control_period), positions,
+            self.scenario, sim_time_to_msg(world.step, self.scenario.control_period), positions,
             roles, world.targets,
             {n: d.virtual_target for n, d in self.hunt.decisions.items()},
             {n: list(t) for n, t in self.trails.items()},
