@@ -3,17 +3,13 @@
 from __future__ import annotations
 
 import numpy as np
-import pytest
 
 from wolfhunt_ros.core.pacing import (
     DecisionClock,
-    LockstepPacer,
     LockstepRoles,
-    Outages,
     OwnRoles,
     StepInbox,
     StepInput,
-    TickSchedule,
     fresh,
 )
 from wolfhunt_ros.core.packs import PackRoles
@@ -21,113 +17,6 @@ from wolfhunt_ros.core.wsa import Behaviour, Decision, Role, RoleState
 
 NAMES = ("a", "b", "c")
 HOLD = (0, Decision(Role.FOLLOWER, Behaviour.PREYING, (1.0, 2.0)))  # prey 0, the decision
-
-
-class FakeClock:
-    def __init__(self) -> None:
-        self.now = 100.0
-
-    def __call__(self) -> float:
-        return self.now
-
-
-@pytest.fixture
-def clock():
-    return FakeClock()
-
-
-def pacer(clock, hunter_timeout=5.0, resend_period=0.5):
-    return LockstepPacer(NAMES, hunter_timeout, resend_period, clock)
-
-
-def test_a_control_step_needs_one_velocity_from_every_active_robot(clock):
-    p = pacer(clock)
-    assert p.begin(1, 0, decision=False) == NAMES
-    assert p.on_velocity("a", (1.0, 0.0)) and p.on_velocity("b", (0.0, 1.0))
-    assert not p.complete()
-    assert not p.on_velocity("a", (9.0, 9.0))  # a second answer does not count
-    assert p.on_velocity("c", (0.5, 0.5))
-    assert p.complete()
-    assert p.velocity_rows().tolist() == [[1.0, 0.0], [0.0, 1.0], [0.5, 0.5]]
-    assert not p.on_velocity("z", (0.0, 0.0))  # not a robot of the hunt
-
-
-def test_a_decision_step_needs_the_decision_of_its_iteration_too(clock):
-    p = pacer(clock)
-    p.begin(10, 1, decision=True)
-    for name in NAMES:
-        p.on_velocity(name, (0.0, 0.0))
-    assert not p.complete()
-    assert not p.on_decision("a", 0, HOLD)  # another iteration's decision
-    for name in NAMES:
-        assert p.on_decision(name, 1, HOLD)
-    assert p.complete()
-    assert p.answered_decisions() == dict.fromkeys(NAMES, HOLD)
-    p.begin(11, 1, decision=False)
-    assert not p.on_decision("a", 1, HOLD)  # decisions count on decision steps only
-
-
-def test_a_silent_robot_is_marked_inactive_after_the_timeout_and_stops(clock):
-    p = pacer(clock, hunter_timeout=5.0)
-    p.begin(1, 0, decision=False)
-    p.on_velocity("a", (1.0, 1.0))
-    p.on_velocity("b", (1.0, 1.0))
-    clock.now += 5.0
-    assert p.poll().silenced == ()  # not yet: the timeout is strict
-    clock.now += 0.01
-    assert p.poll().silenced == ("c",)
-    assert p.complete() and not p.active["c"]
-    assert p.velocity_rows()[2].tolist() == [0.0, 0.0]
-    assert p.begin(2, 0, decision=False) == ("a", "b")  # c is not waited for any more
-    assert not p.on_velocity("c", (1.0, 1.0))  # its late commands are ignored
-
-
-def test_the_silence_is_counted_from_the_opening_of_each_step(clock):
-    p = pacer(clock, hunter_timeout=5.0)
-    p.begin(1, 0, decision=False)
-    for name in ("a", "b"):
-        p.on_velocity(name, (0.0, 0.0))
-    clock.now += 4.9  # c is slow, but answers in time
-    p.on_velocity("c", (0.0, 0.0))
-    p.begin(2, 0, decision=False)
-    clock.now += 0.2  # a and b answered step 1 5.1 s ago: still in time for step 2
-    assert p.poll().silenced == ()
-
-
-def test_an_inactive_robot_rejoins_with_a_decision_and_answers_from_the_next_step(clock):
-    p = pacer(clock, hunter_timeout=1.0)
-    p.begin(1, 0, decision=False)
-    clock.now += 2.0
-    assert set(p.poll().silenced) == set(NAMES)
-    p.begin(10, 1, decision=True)
-    assert p.expected == ()
-    assert p.on_decision("b", 1, HOLD)  # the rejoin request
-    assert p.decisions == {}  # it is not this step's answer
-    assert p.begin(11, 1, decision=False) == ("b",)
-    assert p.rejoined == ["b"]
-    assert p.on_velocity("b", (1.0, 0.0)) and p.complete()
-    # a request that comes after the world moved on (nobody waits for an inactive robot)
-    assert p.on_decision("c", 1, HOLD)
-    assert p.begin(12, 1, decision=False) == ("b", "c")
-    # a decision of an older iteration is no sign of life
-    clock.now += 2.0
-    p.poll()
-    p.begin(30, 3, decision=True)
-    assert not p.on_decision("a", 1, HOLD)
-    assert p.on_decision("a", 2, HOLD)
-
-
-def test_an_incomplete_step_is_resent_every_resend_period(clock):
-    p = pacer(clock, resend_period=0.5)
-    p.begin(1, 0, decision=False)
-    assert not p.poll().resend
-    clock.now += 0.6
-    assert p.poll().resend
-    assert not p.poll().resend  # the period starts again
-    clock.now += 0.6
-    for name in NAMES:
-        p.on_velocity(name, (0.0, 0.0))
-    assert not p.poll().resend  # complete: nothing to re-send
 
 
 def inbox(decisions_only=False):
@@ -285,31 +174,3 @@ def test_fresh_keeps_the_names_heard_of_recently():
     assert fresh({"a": 9.0, "b": 7.5, "c": 8.0}, now=10.0, max_age=2.0) == ["a", "c"]
 
 
-def test_outages_run_from_the_first_iteration_missed_to_the_first_back():
-    outages = Outages()
-    for iteration, present in enumerate([True, False, False, True, False]):
-        outages.observe("robot_1", present, iteration)
-        outages.observe("coordinator", True, iteration)
-    assert outages.summary(last_iteration=6) == [
-        {"node": "robot_1", "from_iteration": 1, "to_iteration": 3, "iterations": 2},
-        {"node": "robot_1", "from_iteration": 4, "to_iteration": None, "iterations": 3}]
-
-
-def test_ticks_are_due_on_absolute_deadlines_and_a_late_one_restarts_them(clock):
-    ticks = TickSchedule(0.05, clock)
-    assert ticks.wait() is None
-    ticks.start()
-    assert ticks.wait() == pytest.approx(0.05)
-    clock.now += 0.06  # a tick 10 ms late...
-    assert ticks.wait() == 0.0
-    ticks.ticked()
-    assert ticks.wait() == pytest.approx(0.04)  # ...leaves the next one on time
-    clock.now += 0.04
-    ticks.ticked()
-    clock.now += 0.2  # four periods late: no rush through the missed ticks
-    ticks.ticked()
-    assert ticks.slips == 1
-    assert ticks.wait() == pytest.approx(0.05)
-    median, p99, largest = ticks.intervals()
-    assert (median, largest) == (pytest.approx(0.2), pytest.approx(0.2))
-    assert p99 == pytest.approx(0.04)

@@ -2,13 +2,15 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import pytest
 from rcl_interfaces.msg import ParameterType
 from rclpy.parameter import Parameter
 
 from ros_testing import two_prey_config
 from wolfhunt_ros.core.schema import Bound, Param
-from wolfhunt_ros.graph.support import ParameterError, descriptor
+from wolfhunt_ros.graph.params import ParameterError, descriptor
 from wolfhunt_ros.nodes.coordinator import CoordinatorNode
 from wolfhunt_ros.nodes.hunter import HunterNode
 from wolfhunt_ros.nodes.world import WorldNode
@@ -23,8 +25,22 @@ def test_run_time_change_out_of_range_is_refused_and_the_old_value_kept(ros_cont
         assert world.get_parameter("hunter_timeout").value == 5.0
         assert world.set_parameters([Parameter("hunter_timeout", value=2.5)])[0].successful
         assert world.get_parameter("hunter_timeout").value == 2.5
-        read_only = world.set_parameters([Parameter("mode", value="realtime")])[0]
+        read_only = world.set_parameters([Parameter("mode", value="lockstep")])[0]
         assert not read_only.successful
+    finally:
+        world.destroy_node()
+
+
+def test_an_accepted_change_reaches_the_typed_parameters_and_the_pacer(ros_context):
+    world = WorldNode(context=ros_context)  # real time, every node's default mode
+    try:
+        assert world.params.mode == "realtime" and world.pacer.command_timeout == 0.25
+        assert world.set_parameters([Parameter("command_timeout", value=0.5)])[0].successful
+        assert world.params.command_timeout == 0.5 and world.pacer.command_timeout == 0.5
+        assert not world.set_parameters([Parameter("command_timeout", value=0.0)])[0].successful
+        assert world.params.command_timeout == 0.5  # a refused value changes nothing
+        with pytest.raises(dataclasses.FrozenInstanceError):
+            world.params.command_timeout = 1.0  # type: ignore[misc]
     finally:
         world.destroy_node()
 

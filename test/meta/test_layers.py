@@ -41,6 +41,7 @@ LAYERS = [
     "wsa",
     "packs",
     "pacing",
+    "pacers",
     "voronoi",
     "encircle",
     "world",

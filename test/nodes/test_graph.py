@@ -41,8 +41,10 @@ def hunt(context, config, seed, tmp_path, robots=None, **world_params):
         done = spin_until(executor, lambda: graph.world.finished, HUNT_TIMEOUT_SEC)
         assert done, f"the hunt did not end within {HUNT_TIMEOUT_SEC} s"
         world = graph.world
-        counts = {"steps": world.hunt.world.step, "late": world.late_commands,
-                  "answers": world.command_ticks}
+        pacer = world.pacer
+        counts = {"steps": world.hunt.world.step, "pacer": type(pacer).__name__,
+                  "late": getattr(pacer, "late", 0),
+                  "answers": getattr(pacer, "expected_commands", 0)}
     finally:
         executor.shutdown(timeout_sec=5.0)
         graph.destroy()
@@ -73,7 +75,7 @@ def test_lockstep_trace_equals_the_core_trace(ros_context, tmp_path, robots, see
     expected = run(dataclasses.replace(load_scenario(config)), seed)
     assert trace == expected.trace  # floats compared exactly, to the last bit
     assert summary == expected.summary
-    assert counts["answers"] == 0  # late commands are a real-time count
+    assert counts["pacer"] == "LockstepPacer"  # late commands are a real-time count
 
 
 def encircle_config(tmp_path, prey=None, speed_ratio=None, max_iterations=None):

@@ -97,7 +97,7 @@ def test_a_lockstep_team_across_three_hosts_reproduces_the_core(hosts, tmp_path)
     brains = [*common, *(a for k, v in brain_params(True).items() for a in ("-p", f"{k}:={v}"))]
     remaps = [a for r in hunter_remaps(True) for a in ("-r", r)]
     arguments = {
-        "world": ("world", [*common, "-p", f"trace_path:={trace}"]),
+        "world": ("world", [*common, "-p", "mode:=lockstep", "-p", f"trace_path:={trace}"]),
         "coordinator": ("coordinator", brains),
         **{robot: ("hunter", [*brains, "-r", f"__ns:=/{robot}", *remaps])
            for robot in ("robot_1", "robot_2", "robot_3", "robot_4")},

@@ -3,9 +3,9 @@
 A :class:`Param` holds a parameter's default, meaning, range or choices, paper symbol,
 unit and the reason for its default. The scenario's sections declare their fields with
 :func:`param`, which keeps the :class:`Param` in the field's metadata
-(:func:`params_of` reads them back); the nodes declare their ROS parameters as
-:class:`Param` values, and their ROS descriptors are made from them
-(:func:`wolfhunt_ros.graph.support.descriptor`). The docs' tables are printed from the same
+(:func:`params_of` reads them back); the nodes declare their ROS parameters the same way, in
+frozen dataclasses of their own, and their ROS descriptors are made from them
+(:func:`wolfhunt_ros.graph.params.descriptor`). The docs' tables are printed from the same
 objects (:mod:`wolfhunt_ros.tools.doc_tables`).
 """
 
@@ -110,9 +110,13 @@ def param(
     symbol: str = "",
     unit: str = "",
     why: str = "",
+    read_only: bool = True,
 ) -> Any:
-    """Declare a dataclass field as a parameter, with its documentation and validation."""
-    spec = Param(default, description, bound, choices, symbol, unit, why)
+    """Declare a dataclass field as a parameter, with its documentation and validation.
+
+    ``read_only`` is for a node's parameters: false for one that may change at run time.
+    """
+    spec = Param(default, description, bound, choices, symbol, unit, why, read_only=read_only)
     return field(default=default, metadata={PARAM_KEY: spec})
 
 

@@ -1,4 +1,7 @@
-"""What the nodes share: topic names, QoS profiles, parameter declaration, ``main()``."""
+"""What the nodes share: QoS profiles, the input guard, pose subscriptions, ``main()``.
+
+Their parameters are :mod:`~wolfhunt_ros.graph.params`'.
+"""
 
 from __future__ import annotations
 
@@ -12,45 +15,31 @@ from types import FrameType
 from typing import Any
 
 import rclpy
-from rcl_interfaces.msg import (
-    FloatingPointRange,
-    IntegerRange,
-    ParameterDescriptor,
-    ParameterType,
-    SetParametersResult,
-)
 from rclpy.context import Context
 from rclpy.duration import Duration
 from rclpy.exceptions import (
-    InvalidParameterTypeException,
-    InvalidParameterValueException,
     InvalidTopicNameException,
 )
 from rclpy.executors import Executor, ExternalShutdownException
 from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
-from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.serialization import deserialize_message
 from rclpy.topic_endpoint_info import TopicEndpointInfo
 from rclpy.validate_topic_name import validate_topic_name
 
 from ..core.config import (
-    MAX_ITERATIONS_BOUND,
-    SEED_BOUND,
     ConfigError,
     Scenario,
-    load_with_overrides,
 )
-from ..core.schema import Bound, Param
 from ..core.types import Point
 from ..core.world import prey_name
-from .convert import POSE_TYPES, pose_from_cdr, pose_from_msg, step_from_stamp
+from .convert import pose_from_cdr, pose_from_msg, step_from_stamp
+from .params import BrainParams, ParameterError
 from .topics import (
     COMMANDS,
     DECISIONS,
     LATCHED,
-    PREY_POSE,
     ROBOT_POSE,
     SENSOR,
     STREAM,
@@ -66,7 +55,6 @@ FLUSH_SEC = 2.0
 #: from C++ instead of rebuilding a wait set in Python at every ``spin_once``, so a
 #: lockstep step takes less time and CPU than with the SingleThreadedExecutor.
 NodeExecutor = EventsExecutor
-
 
 
 def qos_profile(spec: QosSpec, prey_count: int = 1) -> QoSProfile:
@@ -151,113 +139,6 @@ class InputGuard:
         return False
 
 
-def descriptor(spec: Param) -> ParameterDescriptor:
-    """The ROS descriptor of a node's parameter ``spec``, announced to ROS tools.
-
-    A number's range becomes the descriptor's (ROS ranges are closed: an open end is not
-    allowed here), so that rclpy itself refuses a wrong type, NaN, infinity or a value out
-    of range; :meth:`Param.problem` checks a string's choices.
-    """
-    allowed = f" One of: {', '.join(spec.choices)}." if spec.choices else ""
-    result = ParameterDescriptor(name=spec.name, description=spec.description + allowed,
-                                 read_only=spec.read_only)
-    bound = spec.bound
-    if bound is None or isinstance(spec.default, bool):
-        return result
-    if bound.low is None or bound.low_open or bound.high_open:
-        raise ValueError(f"parameter {spec.name}: a ROS range is closed, with a low end; "
-                         f"got {bound.describe()}")
-    if spec.integer:
-        result.type = ParameterType.PARAMETER_INTEGER
-        result.integer_range = [IntegerRange(
-            from_value=int(bound.low),
-            to_value=int(bound.high if bound.high is not None else 2**62), step=0)]
-    else:
-        result.type = ParameterType.PARAMETER_DOUBLE
-        result.floating_point_range = [FloatingPointRange(
-            from_value=float(bound.low),
-            to_value=float(bound.high if bound.high is not None else sys.float_info.max),
-            step=0.0)]
-    return result
-
-
-COMMON_PARAMS = (
-    Param("", "Scenario YAML (empty: the paper's scenario, config/paper.yaml). Every "
-          "process of a graph must use the same file.", name="config"),
-    Param(-1, "Random seed; -1 takes the seed of the config file.",
-          bound=Bound(-1, SEED_BOUND.high), name="seed"),
-    Param(0, "Iteration limit (and max_iteration of eq. 7); 0 takes the config file's.",
-          bound=Bound(0, MAX_ITERATIONS_BOUND.high), name="max_iterations"),
-)
-
-
-#: The parameters of the hunters and the coordinator: how they pace, where the poses are.
-BRAIN_PARAMS = (
-    Param("realtime", "Timing: realtime (decide on its own clock from the newest poses; any "
-          "world that publishes the poses and obeys cmd_vel) or lockstep (answer each step "
-          "of the world's /wolfhunt/step barrier; needs stamped poses). Every node of a "
-          "graph must use the same mode.", choices=("realtime", "lockstep"), name="mode"),
-    Param("pose", "Message type of the pose topics: pose (geometry_msgs/Pose), "
-          "pose_stamped (geometry_msgs/PoseStamped) or odometry (nav_msgs/Odometry); "
-          "lockstep needs a stamped one.", choices=tuple(POSE_TYPES), name="pose_type"),
-    Param(ROBOT_POSE.name, "Pose topic of every robot of the config, {robot} standing "
-          "for its name (a hunter reads its own robot's on its relative topic pose "
-          "instead).", name="robot_pose_topic"),
-    Param(PREY_POSE.name, "Pose topic of every prey, {prey} standing for its name "
-          "(target, target_2, ... in the order of the config's target.start); a topic "
-          "without {prey} serves a config of one prey only.", name="target_pose_topic"),
-    Param(1.0, "Realtime: seconds without a pose after which it is stale: a hunter "
-          "commands a stop (a zero Twist on cmd_vel) when its own is; the coordinator "
-          "leaves a robot whose pose is stale out of the roles.",
-          bound=Bound(0.01, 3600.0), name="pose_timeout", read_only=False),
-)
-
-
-class ParameterError(ValueError):
-    """A node was started with a parameter value it refuses."""
-
-
-def declare_parameters(node: Node, defs: Sequence[Param]) -> dict[str, Any]:
-    """Declare ``defs`` with descriptors, check their start-up values, and guard changes.
-
-    Start-up values out of range raise :class:`ParameterError`; a later ``set_parameters``
-    with a bad value is refused with the reason, and the node keeps its old value.
-    """
-    by_name = {d.name: d for d in defs}
-    values: dict[str, Any] = {}
-    for d in defs:
-        try:
-            value = node.declare_parameter(d.name, d.default, descriptor(d)).value
-        except (InvalidParameterTypeException, InvalidParameterValueException) as exc:
-            # rclpy's own check of the descriptor's type and range
-            raise ParameterError(f"{d.name}: {exc}") from None
-        problem = d.problem(value)
-        if problem is not None:
-            raise ParameterError(problem)
-        values[d.name] = value
-
-    def on_set(params: list[Parameter]) -> SetParametersResult:
-        for p in params:
-            d = by_name.get(p.name)
-            if d is None:
-                continue
-            problem = d.problem(p.value)
-            if problem is not None:
-                return SetParametersResult(successful=False, reason=problem)
-        return SetParametersResult(successful=True)
-
-    node.add_on_set_parameters_callback(on_set)
-    return values
-
-
-def scenario_from_params(values: dict[str, Any]) -> Scenario:
-    """The scenario the ``config``, ``seed`` and ``max_iterations`` parameters name."""
-    return load_with_overrides(values["config"],
-                               seed=values["seed"] if values["seed"] >= 0 else None,
-                               max_iterations=values["max_iterations"] or None,
-                               name_of=str)
-
-
 class StopSignal:
     """A stop request: set by SIGINT or SIGTERM once :meth:`catch` installed it.
 
@@ -279,32 +160,12 @@ class StopSignal:
         self.requested = True
 
 
-def brain_settings(values: dict[str, Any], prey_count: int) -> tuple[bool, type]:
-    """Whether a hunter or coordinator runs in lockstep, and its pose message type.
-
-    :raises ParameterError: lockstep with unstamped poses, a robot topic pattern without
-        ``{robot}``, or a prey topic without ``{prey}`` for several prey.
-    """
-    lockstep = values["mode"] == "lockstep"
-    if lockstep and values["pose_type"] == "pose":
-        raise ParameterError("pose_type: lockstep needs stamped poses (pose_stamped or "
-                             "odometry) to tell the steps apart, got 'pose'")
-    if "{robot}" not in values["robot_pose_topic"]:
-        raise ParameterError(f"robot_pose_topic: {values['robot_pose_topic']!r} has no "
-                             "{robot} for the robot's name, e.g. /{robot}/pose")
-    if prey_count > 1 and "{prey}" not in values["target_pose_topic"]:
-        raise ParameterError(f"target_pose_topic: {values['target_pose_topic']!r} has no "
-                             f"{{prey}} for the prey's name, and the config has {prey_count} "
-                             "prey; e.g. /{prey}/pose")
-    return lockstep, POSE_TYPES[values["pose_type"]]
-
-
 PoseCallback = Callable[[str, Point, Point, int | None], None]
 
 
-def subscribe_poses(node: Node, scenario: Scenario, values: dict[str, Any],
+def subscribe_poses(node: Node, scenario: Scenario, params: BrainParams,
                     on_pose: PoseCallback, guard: InputGuard, own: str | None = None) -> None:
-    """Subscribe to every robot's and the prey's pose, as ``values`` (BRAIN_PARAMS) say.
+    """Subscribe to every robot's and the prey's pose, as the node's ``params`` say.
 
     ``on_pose(who, point, orientation, step)`` gets each checked pose: ``who`` a robot's
     name or a prey's (``target``, ``target_2``, ...), ``orientation`` its yaw quaternion's
@@ -313,9 +174,9 @@ def subscribe_poses(node: Node, scenario: Scenario, values: dict[str, Any],
     subscribes reliably (every step counts), real time best effort (the newest counts,
     from any publisher).
     """
-    lockstep, msg_type = brain_settings(values, len(scenario.target.starts))
-    pose_type = values["pose_type"]
-    qos = topic_qos(ROBOT_POSE) if lockstep else SENSOR_QOS
+    params.check(len(scenario.target.starts))
+    msg_type, pose_type = params.pose_class, params.pose_type
+    qos = topic_qos(ROBOT_POSE) if params.lockstep else SENSOR_QOS
     period = scenario.control_period
 
     def subscribe(who: str, topic: str) -> None:
@@ -337,9 +198,9 @@ def subscribe_poses(node: Node, scenario: Scenario, values: dict[str, Any],
 
     for name in scenario.robot_names:
         subscribe(name, ROBOT_POSE.leaf if name == own else
-                  values["robot_pose_topic"].replace("{robot}", name))
+                  params.robot_pose_topic.replace("{robot}", name))
     for k in range(len(scenario.target.starts)):
-        subscribe(prey_name(k), values["target_pose_topic"].replace("{prey}", prey_name(k)))
+        subscribe(prey_name(k), params.target_pose_topic.replace("{prey}", prey_name(k)))
 
 
 def flush_publishers(node: Node, timeout_sec: float = FLUSH_SEC) -> bool:

@@ -37,16 +37,8 @@ from ..core.types import Array, Point
 from ..core.world import prey_name
 from ..core.wsa import convergence_distance
 from ..graph.convert import hunted_from_msg, roles_to_msg
-from ..graph.support import (
-    BRAIN_PARAMS,
-    COMMON_PARAMS,
-    InputGuard,
-    declare_parameters,
-    run_node,
-    scenario_from_params,
-    subscribe_poses,
-    topic_qos,
-)
+from ..graph.params import BrainParams, NodeParameters
+from ..graph.support import InputGuard, run_node, subscribe_poses, topic_qos
 from ..graph.topics import ROLES, STATUS, STEP
 from ..graph.validate import status_problem, step_problem
 
@@ -57,9 +49,9 @@ class CoordinatorNode(Node):
     def __init__(self, **kwargs: Any) -> None:
         super().__init__("coordinator", **kwargs)
         self.finished = False
-        values = declare_parameters(self, (*COMMON_PARAMS, *BRAIN_PARAMS))
-        self.scenario = scenario_from_params(values)
-        self.lockstep = values["mode"] == "lockstep"
+        self._params = NodeParameters(self, BrainParams)
+        self.scenario = self.params.scenario()
+        self.lockstep = self.params.lockstep
         self.coordinator = Coordinator(self.scenario)
         self.guard = InputGuard(self)
         self.d_conv = convergence_distance(self.scenario.workspace,
@@ -74,14 +66,19 @@ class CoordinatorNode(Node):
         self.hunted = [True] * prey_count  # real time: as the world's status says
         self.iteration = 0  # real time: its own count
         self.roles_pub = self.create_publisher(RoleArray, ROLES.name, topic_qos(ROLES, prey_count))
-        subscribe_poses(self, self.scenario, values, self._on_pose, self.guard)
+        subscribe_poses(self, self.scenario, self.params, self._on_pose, self.guard)
         self.create_subscription(HuntStatus, STATUS.name, self._on_status, topic_qos(STATUS))
         if self.lockstep:
             self.create_subscription(Step, STEP.name, self._on_step, topic_qos(STEP))
         else:
             self.create_timer(self.scenario.timing.decision_period, self._on_decision_tick)
-        self.get_logger().info(f"coordinator ready ({values['mode']}, poses as "
-                               f"{values['pose_type']})")
+        self.get_logger().info(f"coordinator ready ({self.params.mode}, poses as "
+                               f"{self.params.pose_type})")
+
+    @property
+    def params(self) -> BrainParams:
+        """The node's parameters as they are now."""
+        return self._params.value
 
     def _on_pose(self, who: str, point: Point, orientation: Point, step: int | None) -> None:
         if self.lockstep:
@@ -118,7 +115,7 @@ class CoordinatorNode(Node):
     def _on_decision_tick(self) -> None:
         if self.finished or any(p not in self.poses for p in self.prey):
             return
-        max_age = self.get_parameter("pose_timeout").value
+        max_age = self.params.pose_timeout
         names = [n for n in fresh(self.heard_at, time.monotonic(), max_age)
                  if n not in self.prey]
         if not names:

@@ -34,6 +34,7 @@ from __future__ import annotations
 import sys
 import time
 from collections.abc import Sequence
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -46,34 +47,27 @@ from ..core.drive import twist_fields
 from ..core.hunter import HunterBrain
 from ..core.pacing import DecisionClock, LockstepRoles, OwnRoles, StepInbox, StepInput
 from ..core.packs import PackRoles
-from ..core.schema import Bound, Param
+from ..core.schema import Bound, param
 from ..core.types import Point
 from ..core.world import prey_name
 from ..core.wsa import Decision
 from ..graph.convert import decision_to_msg, pack_roles_from_msg, sim_time_to_msg, twist_to_msg
-from ..graph.support import (
-    BRAIN_PARAMS,
-    COMMON_PARAMS,
-    InputGuard,
-    ParameterError,
-    declare_parameters,
-    run_node,
-    scenario_from_params,
-    subscribe_poses,
-    topic_qos,
-)
+from ..graph.params import BrainParams, NodeParameters, ParameterError
+from ..graph.support import InputGuard, run_node, subscribe_poses, topic_qos
 from ..graph.topics import ROBOT_CMD_VEL, ROBOT_DECISION, ROLES, STATUS, STEP
 from ..graph.validate import roles_problem, step_problem
 
-HUNTER_PARAMS = (
-    *COMMON_PARAMS,
-    *BRAIN_PARAMS,
-    Param("", "This robot's name in the config; empty: the node's namespace.", name="robot"),
-    Param(2.0, "Lockstep: seconds a decision waits for the coordinator's roles of the "
-          "iteration before it goes on with the last roles it has (or holds its position "
-          "if it never had any).", bound=Bound(0.0, 3600.0), name="roles_timeout",
-          read_only=False),
-)
+
+@dataclass(frozen=True)
+class HunterParams(BrainParams):
+    """A hunter's parameters: the brains', its robot and its wait for the roles."""
+
+    robot: str = param("", description="This robot's name in the config; empty: the node's "
+                       "namespace.")
+    roles_timeout: float = param(2.0, description="Lockstep: seconds a decision waits for "
+                                 "the coordinator's roles of the iteration before it goes on "
+                                 "with the last roles it has (or holds its position if it "
+                                 "never had any).", bound=Bound(0.0, 3600.0), read_only=False)
 
 
 class HunterNode(Node):
@@ -82,15 +76,15 @@ class HunterNode(Node):
     def __init__(self, **kwargs: Any) -> None:
         super().__init__("hunter", **kwargs)
         self.finished = False
-        values = declare_parameters(self, HUNTER_PARAMS)
-        self.scenario = scenario_from_params(values)
-        robot = values["robot"] or self.get_namespace().strip("/")
+        self._params = NodeParameters(self, HunterParams, self._on_params)
+        self.scenario = self.params.scenario()
+        robot = self.params.robot or self.get_namespace().strip("/")
         if robot not in self.scenario.robot_names:
             raise ParameterError(
                 f"robot: {robot!r} is not a robot of the config "
                 f"(one of {', '.join(self.scenario.robot_names)})")
         self.robot = robot
-        self.lockstep = values["mode"] == "lockstep"
+        self.lockstep = self.params.lockstep
         self.brain = HunterBrain(self.scenario, robot, self.scenario.seed)
         self.guard = InputGuard(self)
         names = self.scenario.robot_names
@@ -99,7 +93,7 @@ class HunterNode(Node):
         self.own_roles = OwnRoles(robot)  # its pack's roles of each iteration
         # Lockstep: the steps gathered, and the wait for a decision step's roles.
         self.inbox = StepInbox(names, self.prey, self.scenario.steps_per_iteration)
-        self.lockstep_roles = LockstepRoles(values["roles_timeout"], time.monotonic)
+        self.lockstep_roles = LockstepRoles(self.params.roles_timeout, time.monotonic)
         self._world_hears = False  # whether the world's cmd_vel subscription is matched
         # Real time: the newest pose of each and roles, and the decision clock.
         self.poses: dict[str, tuple[Point, Point]] = {}  # the newest of each: point, (z, w)
@@ -114,15 +108,23 @@ class HunterNode(Node):
                                                topic_qos(ROBOT_CMD_VEL))
         self.decision_pub = self.create_publisher(HunterDecision, ROBOT_DECISION.leaf,
                                                 topic_qos(ROBOT_DECISION))
-        subscribe_poses(self, self.scenario, values, self._on_pose, self.guard, own=robot)
+        subscribe_poses(self, self.scenario, self.params, self._on_pose, self.guard, own=robot)
         self.create_subscription(RoleArray, ROLES.name, self._on_roles,
                                  topic_qos(ROLES, prey_count))
         self.create_subscription(HuntStatus, STATUS.name, self._on_status, topic_qos(STATUS))
         if self.lockstep:
             self.create_subscription(Step, STEP.name, self._on_step, topic_qos(STEP))
         self.create_timer(0.05, self._on_watchdog)
-        self.get_logger().info(f"hunter {robot} ready ({values['mode']}, poses as "
-                               f"{values['pose_type']}, seed {self.scenario.seed})")
+        self.get_logger().info(f"hunter {robot} ready ({self.params.mode}, poses as "
+                               f"{self.params.pose_type}, seed {self.scenario.seed})")
+
+    @property
+    def params(self) -> HunterParams:
+        """The node's parameters as they are now."""
+        return self._params.value
+
+    def _on_params(self, params: HunterParams) -> None:
+        self.lockstep_roles.roles_timeout = params.roles_timeout
 
     # -- inputs -------------------------------------------------------------------------
 
@@ -162,11 +164,10 @@ class HunterNode(Node):
 
     def _on_watchdog(self) -> None:
         if self.lockstep:
-            self.lockstep_roles.roles_timeout = self.get_parameter("roles_timeout").value
             self._answer_ready(self._take_step())
             return
         self._decide_realtime()
-        pose_timeout = self.get_parameter("pose_timeout").value
+        pose_timeout = self.params.pose_timeout
         if self._moving and self.own_pose_at is not None \
                 and time.monotonic() - self.own_pose_at > pose_timeout:
             self.get_logger().warn(f"no pose of {self.robot} for {pose_timeout:g} s: "

@@ -58,8 +58,8 @@ def build_graph(context: Context, config: str, seed: int = -1,
     """
     common = {"config": config, "seed": seed}
     names = robots if robots is not None else list(load_scenario(config).robot_names)
-    world_params = {**common, **(world_params or {})}
-    lockstep = world_params.get("mode", "lockstep") == "lockstep"
+    world_params = {**common, "mode": "lockstep", **(world_params or {})}
+    lockstep = world_params["mode"] == "lockstep"
     brains = {**common, **brain_params(lockstep)}
     world = WorldNode(context=context, parameter_overrides=_overrides(world_params))
     coordinator = CoordinatorNode(context=context, parameter_overrides=_overrides(brains))

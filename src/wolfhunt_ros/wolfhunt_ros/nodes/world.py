@@ -8,24 +8,28 @@ and ``/clock``; it integrates the ``geometry_msgs/Twist`` each robot's hunter se
 (:class:`~wolfhunt_ros.core.engine.Hunt`); the decisions it records, and each robot's
 prey, come from the hunters' ``/<robot>/decision``.
 
-* **lockstep** (default): after a step's poses it publishes the step barrier
+* **lockstep**: after a step's poses it publishes the step barrier
   ``/wolfhunt/step`` naming the robots that must answer it, and takes the next step only
   once each has (a ``cmd_vel``; on a decision step also its decision), so a run never
   depends on CPU load and reproduces ``wolfhunt-sim`` exactly. Who is waited for, the
   silence timeout, the re-send and the rejoin are the core's
-  :class:`~wolfhunt_ros.core.pacing.LockstepPacer`.
-* **realtime**: a tick at the control rate integrates the newest ``cmd_vel`` of each
-  robot; a command older than ``command_timeout`` seconds counts as zero (the robot
-  stops). A thread of its own says when a tick is due, on absolute deadlines
-  (:class:`~wolfhunt_ros.core.pacing.TickSchedule`), so the rate does not drift; the node's
-  executor takes the tick, a task the thread gives it. The ``EventsExecutor`` a node
-  process spins (``ros_common.NodeExecutor``) takes its events in the order they came, so
-  the tick comes after every message that reached the world before it: a command that came
-  in time is applied even when the executor had not yet taken it. (rclpy's Python
+  :class:`~wolfhunt_ros.core.pacers.LockstepPacer`.
+* **realtime** (the default of every node): a tick at the control rate integrates the
+  newest ``cmd_vel`` of each robot; a command older than ``command_timeout`` seconds counts
+  as zero (the robot stops). A thread of its own says when a tick is due, on absolute
+  deadlines (:class:`~wolfhunt_ros.core.pacers.TickSchedule`), so the rate does not drift;
+  the node's executor takes the tick, a task the thread gives it. The ``EventsExecutor`` a
+  node process spins (``graph.support.NodeExecutor``) takes its events in the order they
+  came, so the tick comes after every message that reached the world before it: a command
+  that came in time is applied even when the executor had not yet taken it. (rclpy's Python
   executors take tasks first; the world must be spun by one thread, as the callbacks and
-  the ticks share its state without a lock.) At each tick a robot from which no
-  ``cmd_vel`` came since the previous tick's poses counts as late; the count and the tick
-  intervals (the time between ticks taken) are logged when the hunt is over.
+  the ticks share its state without a lock.) At each tick a robot from which no ``cmd_vel``
+  came since the previous tick's poses counts as late; the count and the tick intervals
+  (the time between ticks taken) are logged when the hunt is over. Which commands a tick
+  takes is the core's :class:`~wolfhunt_ros.core.pacers.RealtimePacer`.
+
+The node holds the pacer of its mode and asks it the same questions in both, so that it
+has no mode branches of its own.
 
 On each decision step it publishes the hunt status and the scene markers (under the
 ``encircle`` strategy with each pack's newest ring the coordinator published on
@@ -46,6 +50,7 @@ import sys
 import threading
 import time
 from collections import deque
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -64,9 +69,9 @@ from ..core.coordinator import reported_packs
 from ..core.drive import command_from_twist, twist_fields
 from ..core.engine import Hunt
 from ..core.io import JsonlStream, write_json
-from ..core.pacing import LockstepPacer, Outages, TickSchedule
+from ..core.pacers import LockstepPacer, Outages, Pacer, RealtimePacer
 from ..core.packs import Reported
-from ..core.schema import Bound, Param
+from ..core.schema import Bound, param
 from ..core.trace import TraceLine
 from ..core.types import Point, Ring
 from ..core.world import prey_name
@@ -85,15 +90,8 @@ from ..graph.convert import (
     twist_from_msg,
 )
 from ..graph.markers import scene_markers
-from ..graph.support import (
-    COMMON_PARAMS,
-    InputGuard,
-    ParameterError,
-    declare_parameters,
-    run_node,
-    scenario_from_params,
-    topic_qos,
-)
+from ..graph.params import DEFAULT_MODE, MODES, CommonParams, NodeParameters, ParameterError
+from ..graph.support import InputGuard, run_node, topic_qos
 from ..graph.topics import (
     CLOCK,
     MARKERS,
@@ -112,37 +110,51 @@ from ..graph.topics import (
 )
 from ..graph.validate import decision_problem, roles_problem, twist_problem
 
-WORLD_PARAMS = (
-    *COMMON_PARAMS,
-    Param("lockstep", "Timing: lockstep (wait for every hunter each step) or realtime "
-          "(fixed control rate).", choices=("lockstep", "realtime"), name="mode"),
-    Param("scenario", "The prey's motion: the scenario's prey.motion (the paper's random "
-          "walk, evasive, or maxmin or voronoi at the control rate), or teleop (it obeys a "
-          "Twist on /target/cmd_vel; a config of one prey only).",
-          choices=("scenario", "teleop"), name="prey"),
-    Param("", "Where to write the run's summary (JSON); empty: nowhere.",
-          name="summary_path"),
-    Param("", "Where to write the run's trace (JSON Lines, a line per iteration as it "
-          "happens, in <path>.partial until the run ends); empty: nowhere.",
-          name="trace_path"),
-    Param(30.0, "Seconds to wait for every hunter and the coordinator to appear before the "
-          "first step; then the hunt starts with those present.",
-          bound=Bound(0.0, 3600.0), name="start_timeout"),
-    Param(5.0, "Lockstep: seconds without an answer to a step after which a hunter is "
-          "marked inactive and its robot stops.",
-          bound=Bound(0.01, 3600.0), name="hunter_timeout", read_only=False),
-    Param(0.5, "Lockstep: seconds between re-sends of a step that is still missing "
-          "answers.", bound=Bound(0.01, 60.0), name="resend_period", read_only=False),
-    Param(0.25, "Realtime: age in seconds after which a cmd_vel is stale and the robot (or "
-          "a teleoperated prey) stops.",
-          bound=Bound(0.001, 60.0), name="command_timeout", read_only=False),
-    Param(500, "Positions kept in each marker trail.", bound=Bound(1, 100_000),
-          name="trail_length"),
-    Param("", "Bag folder of a recorder to wait for before the first step: the hunt starts "
-          "once a recorder announces this folder on /wolfhunt/recorder/ready, i.e. that it "
-          "hears every topic (empty: no wait; the start_timeout still applies).",
-          name="wait_for_recorder"),
-)
+
+@dataclass(frozen=True)
+class WorldParams(CommonParams):
+    """The world's parameters: its timing, its prey, where its results go."""
+
+    mode: str = param(DEFAULT_MODE, description="Timing: lockstep (wait for every hunter each "
+                      "step) or realtime (fixed control rate).", choices=MODES)
+    prey: str = param("scenario", description="The prey's motion: the scenario's "
+                      "prey.motion (the paper's random walk, evasive, or maxmin or voronoi at "
+                      "the control rate), or teleop (it obeys a Twist on /target/cmd_vel; a "
+                      "config of one prey only).", choices=("scenario", "teleop"))
+    summary_path: str = param("", description="Where to write the run's summary (JSON); "
+                              "empty: nowhere.")
+    trace_path: str = param("", description="Where to write the run's trace (JSON Lines, a "
+                            "line per iteration as it happens, in <path>.partial until the run "
+                            "ends); empty: nowhere.")
+    start_timeout: float = param(30.0, description="Seconds to wait for every hunter and the "
+                                 "coordinator to appear before the first step; then the hunt "
+                                 "starts with those present.", bound=Bound(0.0, 3600.0))
+    hunter_timeout: float = param(5.0, description="Lockstep: seconds without an answer to a "
+                                  "step after which a hunter is marked inactive and its robot "
+                                  "stops.", bound=Bound(0.01, 3600.0), read_only=False)
+    resend_period: float = param(0.5, description="Lockstep: seconds between re-sends of a "
+                                 "step that is still missing answers.",
+                                 bound=Bound(0.01, 60.0), read_only=False)
+    command_timeout: float = param(0.25, description="Realtime: age in seconds after which a "
+                                   "cmd_vel is stale and the robot (or a teleoperated prey) "
+                                   "stops.", bound=Bound(0.001, 60.0), read_only=False)
+    trail_length: int = param(500, description="Positions kept in each marker trail.",
+                              bound=Bound(1, 100_000))
+    wait_for_recorder: str = param("", description="Bag folder of a recorder to wait for "
+                                   "before the first step: the hunt starts once a recorder "
+                                   "announces this folder on /wolfhunt/recorder/ready, i.e. "
+                                   "that it hears every topic (empty: no wait; the "
+                                   "start_timeout still applies).")
+
+
+def make_pacer(params: WorldParams, names: tuple[str, ...], control_period: float,
+               decision_period: float) -> Pacer:
+    """The pacer of the world's mode, with its timeouts."""
+    if params.lockstep:
+        return LockstepPacer(names, params.hunter_timeout, params.resend_period,
+                             time.monotonic)
+    return RealtimePacer(names, control_period, decision_period, params.command_timeout,
+                         time.monotonic)
 
 
 class WorldNode(Node):
@@ -152,23 +164,20 @@ class WorldNode(Node):
         super().__init__("world", **kwargs)
         self.finished = False
         self.exit_code = 0
-        self.values = declare_parameters(self, WORLD_PARAMS)
-        self.scenario = scenario_from_params(self.values)
-        self.lockstep = self.values["mode"] == "lockstep"
-        self.teleop = self.values["prey"] == "teleop"
+        self._params = NodeParameters(self, WorldParams, self._on_params)
+        params = self.params
+        self.scenario = params.scenario()
+        self.teleop = params.prey == "teleop"
         prey_count = len(self.scenario.target.starts)
         if self.teleop and prey_count > 1:
             raise ParameterError(f"prey: teleop drives one prey, and the config has "
                                  f"{prey_count}; allowed: scenario")
-        self.trace = JsonlStream(self.values["trace_path"]) if self.values["trace_path"] \
-            else None
+        self.trace = JsonlStream(params.trace_path) if params.trace_path else None
         self.hunt = Hunt(self.scenario, self.scenario.seed, self._write_trace, self.teleop)
         self.guard = InputGuard(self)
         names = self.scenario.robot_names
-        self.pacer = LockstepPacer(names, self.values["hunter_timeout"],
-                                   self.values["resend_period"], time.monotonic)
-        self.cmd_vel: dict[str, tuple[float, float, float]] = {}  # realtime: v, received at
-        self.reported: dict[str, Reported] = {}  # realtime: each hunter's newest decision
+        self.pacer = make_pacer(params, names, self.scenario.control_period,
+                                self.scenario.timing.decision_period)
         self.target_cmd: tuple[float, float, float] | None = None
         self.velocities = np.zeros((len(names), 2))  # the commands of the last step
         # The coordinator's newest rings (per prey) and their iteration, for the markers.
@@ -178,11 +187,9 @@ class WorldNode(Node):
         self.outages = Outages()
         self.prey = tuple(prey_name(k) for k in range(prey_count))
         self.trails: dict[str, deque[Point]] = {
-            name: deque(maxlen=self.values["trail_length"]) for name in (*names, *self.prey)}
+            name: deque(maxlen=params.trail_length) for name in (*names, *self.prey)}
         self.started = False
-        self.created = self.started_at = self.published_at = time.monotonic()
-        self.late_commands = 0  # realtime: robots' commands missing at a tick
-        self.command_ticks = 0  # realtime: commands expected (robots x ticks)
+        self.created = self.started_at = time.monotonic()
 
         self.pose_pubs = [self.create_publisher(Pose, ROBOT_POSE.of(n), topic_qos(ROBOT_POSE))
                           for n in names]
@@ -201,7 +208,7 @@ class WorldNode(Node):
         self.scenario_pub = self.create_publisher(String, SCENARIO.name, topic_qos(SCENARIO))
         self.scenario_pub.publish(String(data=yaml.safe_dump(
             scenario_to_dict(self.scenario), sort_keys=False)))
-        self.recorder_ready = not self.values["wait_for_recorder"]
+        self.recorder_ready = not params.wait_for_recorder
         if not self.recorder_ready:
             self.create_subscription(String, RECORDER_READY.name, self._on_recorder_ready,
                                      topic_qos(RECORDER_READY))
@@ -217,10 +224,9 @@ class WorldNode(Node):
             self.create_subscription(Twist, TARGET_CMD_VEL.name, self._on_target_cmd,
                                      topic_qos(TARGET_CMD_VEL))
         self.create_timer(0.02, self._on_watchdog)
-        self.ticks = TickSchedule(self.scenario.control_period, time.monotonic)
         self._stop_ticks = threading.Event()
         self._ticked = threading.Event()
-        self._tick_thread = None if self.lockstep else threading.Thread(
+        self._tick_thread = None if self.pacer.ticks is None else threading.Thread(
             target=self._tick_loop, name="world-ticks", daemon=True)
         if self._tick_thread is not None:
             self._tick_thread.start()
@@ -228,7 +234,15 @@ class WorldNode(Node):
         self.get_logger().info(
             f"world ready: {len(names)} robots, {prey_count} prey, seed {self.scenario.seed}, "
             "strategy "
-            f"{self.scenario.strategy}, {self.values['mode']}, prey {prey}")
+            f"{self.scenario.strategy}, {params.mode}, prey {prey}")
+
+    @property
+    def params(self) -> WorldParams:
+        """The node's parameters as they are now."""
+        return self._params.value
+
+    def _on_params(self, params: WorldParams) -> None:
+        self.pacer.retime(params.hunter_timeout, params.resend_period, params.command_timeout)
 
     # -- inputs -------------------------------------------------------------------------
 
@@ -237,9 +251,7 @@ class WorldNode(Node):
             return
         # The command a robot of the scenario's drive takes from the Twist.
         command = command_from_twist(self.scenario.robot.drive, *twist_from_msg(msg))
-        if not self.lockstep:
-            self.cmd_vel[name] = (*command, time.monotonic())
-        elif self.started and not self.finished and self.pacer.on_velocity(name, command):
+        if self.pacer.on_velocity(name, command) and self.started and not self.finished:
             self._advance_if_complete()
 
     def _on_decision(self, msg: HunterDecision) -> None:
@@ -247,11 +259,9 @@ class WorldNode(Node):
                                   decision_problem(msg, self.scenario)):
             return
         decision = decision_from_msg(msg)  # its prey and decision
-        if not self.lockstep:
-            self.reported[msg.robot] = decision
-        elif self.started and not self.finished \
-                and self.pacer.on_decision(msg.robot, msg.iteration, decision):
-            if not self.pacer.active[msg.robot]:
+        if self.pacer.on_decision(msg.robot, msg.iteration, decision) and self.started \
+                and not self.finished:
+            if not self.pacer.present(msg.robot):
                 self.get_logger().info(f"{msg.robot} answers again: active from the next "
                                        "step")
             self._advance_if_complete()
@@ -266,7 +276,7 @@ class WorldNode(Node):
             self.roles_heard.append((msg.iteration, time.monotonic()))
 
     def _on_recorder_ready(self, msg: String) -> None:
-        if msg.data == self.values["wait_for_recorder"] and not self.recorder_ready:
+        if msg.data == self.params.wait_for_recorder and not self.recorder_ready:
             self.get_logger().info(f"the recorder of {msg.data} is ready")
             self.recorder_ready = True
 
@@ -288,12 +298,12 @@ class WorldNode(Node):
             return False
         # The recorder says it hears every topic; the world's side of each match must be
         # there too (every world topic has the recorder among its subscribers).
-        if not self.recorder_ready or (self.values["wait_for_recorder"] and not all(
+        if not self.recorder_ready or (self.params.wait_for_recorder and not all(
                 pub.get_subscription_count() > 0 for pub in self._topic_publishers())):
             return False
-        # Lockstep: each hunter and the coordinator match the stamped poses and the step,
-        # so that none of the first step's messages can be lost.
-        return not self.lockstep or all(
+        # Where every robot answers every step, each hunter and the coordinator match the
+        # stamped poses and the step, so that none of the first step's messages can be lost.
+        return not self.pacer.answers_every_step or all(
             pub.get_subscription_count() > len(names)
             for pub in (*self.odom_pubs, *self.prey_odom_pubs, self.step_pub))
 
@@ -308,25 +318,22 @@ class WorldNode(Node):
         now = time.monotonic()
         if not self.started:
             waited = now - self.created
-            if self._peers_present() or waited > self.values["start_timeout"]:
-                if waited > self.values["start_timeout"]:
+            if self._peers_present() or waited > self.params.start_timeout:
+                if waited > self.params.start_timeout:
                     self.get_logger().warn("start timeout: starting with the hunters present"
                                            + ("" if self.recorder_ready
                                               else ", without the recorder"))
                 self.started = True
                 self.started_at = now
-                self.ticks.start()  # real time: the first tick a full period after the poses
+                if self.pacer.ticks is not None:  # the first tick a period after the poses
+                    self.pacer.ticks.start()
                 self.get_logger().info(f"hunt started: {self._hunters_present()} of "
                                        f"{len(self.scenario.robot_names)} hunters present")
                 self._open_step()
             return
-        if not self.lockstep:
-            return
-        self.pacer.hunter_timeout = self.get_parameter("hunter_timeout").value
-        self.pacer.resend_period = self.get_parameter("resend_period").value
         poll = self.pacer.poll()
         for name in poll.silenced:
-            self.get_logger().warn(f"{name} silent for {self.pacer.hunter_timeout:g} s: "
+            self.get_logger().warn(f"{name} silent for {self.params.hunter_timeout:g} s: "
                                    "marked inactive, its robot stops")
         if self.pacer.complete():
             self._advance()
@@ -343,8 +350,10 @@ class WorldNode(Node):
         The tick is a task of the node's executor, which takes it after the messages that
         came before it (the events executor takes its events in the order they came).
         """
+        ticks = self.pacer.ticks
+        assert ticks is not None
         while not self._stop_ticks.is_set() and not self.finished:
-            wait, executor = self.ticks.wait(), self.executor
+            wait, executor = ticks.wait(), self.executor
             if wait is None or executor is None:  # not started, or in no executor yet
                 self._stop_ticks.wait(0.01)
                 continue
@@ -359,7 +368,7 @@ class WorldNode(Node):
             while not self._ticked.wait(0.01):
                 if self._stop_ticks.is_set():
                     return
-            self.ticks.ticked()
+            ticks.ticked()
 
     def _on_tick(self) -> None:
         if not self.finished and not self._stop_ticks.is_set():  # not once destroyed
@@ -371,15 +380,10 @@ class WorldNode(Node):
     def _advance(self) -> None:
         """Close the current step: record it if it is a decision, then take the next."""
         hunt = self.hunt
-        reported = self.pacer.answered_decisions() if self.lockstep else self.reported
-        if hunt.decision_due and self._decide(reported):
+        if hunt.decision_due and self._decide(self.pacer.answered_decisions()):
             self._finish()
             return
-        if self.lockstep:
-            velocities = self.pacer.velocity_rows()
-        else:
-            self._count_late()
-            velocities = self._fresh_velocities()
+        velocities = self.pacer.velocity_rows()
         hunt.control_step(velocities, self._prey_velocity())
         self.velocities = velocities
         self._open_step()
@@ -395,58 +399,30 @@ class WorldNode(Node):
     def _observe_outages(self) -> None:
         """Who takes part in this decision: each hunter, and the coordinator's roles.
 
-        In lockstep a hunter takes part while it is active; the coordinator in the previous
-        iteration if its roles of that iteration came (by now they have, if they came at
-        all: the hunters answer on them). In real time a hunter while its cmd_vel is fresh,
-        the coordinator while its roles came within two decision periods.
+        The pacer says who takes part (:meth:`LockstepPacer.present`,
+        :meth:`LockstepPacer.coordinator_presence` and their real-time twins).
         """
-        iteration, now = self.hunt.world.iteration, time.monotonic()
-        stale = self.get_parameter("command_timeout").value
+        iteration = self.hunt.world.iteration
         for name in self.scenario.robot_names:
-            present = self.pacer.active[name] if self.lockstep else (
-                name in self.cmd_vel and now - self.cmd_vel[name][2] <= stale)
-            self.outages.observe(name, present, iteration)
-        if self.lockstep:
-            if iteration > 0:
-                self.outages.observe("coordinator", any(
-                    i == iteration - 1 for i, _ in self.roles_heard), iteration - 1)
-        else:
-            self.outages.observe("coordinator", any(
-                now - at <= 2.0 * self.scenario.timing.decision_period
-                for _, at in self.roles_heard), iteration)
-
-    def _fresh_velocities(self) -> np.ndarray:
-        """Realtime: each robot's newest ``cmd_vel``, zero when older than command_timeout."""
-        velocities = np.zeros((len(self.scenario.robot_names), 2))
-        now = time.monotonic()
-        stale = self.get_parameter("command_timeout").value
-        for i, name in enumerate(self.scenario.robot_names):
-            if name in self.cmd_vel and now - self.cmd_vel[name][2] <= stale:
-                velocities[i] = self.cmd_vel[name][:2]
-        return velocities
+            self.outages.observe(name, self.pacer.present(name), iteration)
+        coordinator = self.pacer.coordinator_presence(self.roles_heard, iteration)
+        if coordinator is not None:
+            self.outages.observe("coordinator", *coordinator)
 
     def _prey_velocity(self) -> tuple[float, float] | None:
         if self.target_cmd is None or time.monotonic() - self.target_cmd[2] > \
-                self.get_parameter("command_timeout").value:
+                self.params.command_timeout:
             return None
         return self.target_cmd[:2]
-
-    def _count_late(self) -> None:
-        """Count the robots from which no command came since the previous tick's poses."""
-        self.command_ticks += len(self.scenario.robot_names)
-        self.late_commands += sum(name not in self.cmd_vel
-                                  or self.cmd_vel[name][2] < self.published_at
-                                  for name in self.scenario.robot_names)
 
     # -- outputs ------------------------------------------------------------------------
 
     def _open_step(self) -> None:
-        """Publish the new step; in lockstep, open it for the hunters' answers."""
+        """Open the new step for the hunters' answers, and publish it."""
         world = self.hunt.world
-        if self.lockstep:
-            self.pacer.begin(world.step, world.iteration, self.hunt.decision_due)
-            for name in self.pacer.rejoined:
-                self.get_logger().info(f"{name} is active again")
+        self.pacer.begin(world.step, world.iteration, self.hunt.decision_due)
+        for name in self.pacer.rejoined:
+            self.get_logger().info(f"{name} is active again")
         self._publish_step()
         if self.hunt.decision_due:
             for name, position in zip(world.names, world.positions, strict=True):
@@ -459,7 +435,6 @@ class WorldNode(Node):
     def _publish_step(self) -> None:
         """Every pose of the current step, ``/clock`` and the step (in lockstep: the barrier)."""
         world, period = self.hunt.world, self.scenario.control_period
-        self.published_at = time.monotonic()
         orientations = world.orientations
         drive = self.scenario.robot.drive
         for i, name in enumerate(world.names):
@@ -471,7 +446,7 @@ class WorldNode(Node):
                                world.targets[k], (0.0, 0.0, 0.0), name, IDENTITY)
         self.clock_pub.publish(Clock(clock=sim_time_to_msg(world.step, period)))
         self.step_pub.publish(step_to_msg(world.step, world.iteration, self.hunt.decision_due,
-                                       self.pacer.expected if self.lockstep else None,
+                                       self.pacer.barrier,
                                        [caught is None for caught in world.caught], period))
 
     def _publish_pose(self, pose_pub: Any, odom_pub: Any, position: Any, twist: Any,
@@ -545,23 +520,16 @@ class WorldNode(Node):
         self.get_logger().info(
             f"hunt over: {outcome}; {world.iteration} iterations in {elapsed:.2f} s "
             f"({world.iteration / max(elapsed, 1e-9):.1f} iterations/s)")
-        if not self.lockstep:
-            late, ticks = self.late_commands, self.command_ticks
-            intervals = self.ticks.intervals()
-            spread = "" if intervals is None else (
-                f"; tick intervals median {1e3 * intervals[0]:.1f} ms, p99 "
-                f"{1e3 * intervals[1]:.1f} ms, max {1e3 * intervals[2]:.1f} ms, "
-                f"{self.ticks.slips} late by a period")
-            self.get_logger().info(
-                f"realtime: {late} of {ticks} commands late or missing "
-                f"({100 * late / max(ticks, 1):.2f}%), {world.step} control steps{spread}")
+        report = self.pacer.report(world.step)
+        if report is not None:
+            self.get_logger().info(report)
 
     def _write_results(self, complete: bool) -> None:
         summary = self.hunt.summary(complete, self.outages.summary(self.hunt.world.iteration))
         if self.trace is not None:
             self.trace.close()
-        if self.values["summary_path"]:
-            write_json(self.values["summary_path"], summary)
+        if self.params.summary_path:
+            write_json(self.params.summary_path, summary)
 
     def destroy_node(self) -> None:
         """Write the results as incomplete if the hunt is stopped before it ends."""

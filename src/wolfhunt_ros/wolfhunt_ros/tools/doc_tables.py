@@ -2,18 +2,18 @@
 
 The parameter tables come from the parameters' declarations, the topic table from the
 graph's topic declarations (:mod:`.topics`, which the nodes create their endpoints from).
-``python -m wolfhunt_ros.tools.doc_tables`` prints them; a test checks that the README and the
-docs pages hold them as printed, so the documentation cannot drift from the code.
+``python -m wolfhunt_ros.tools.doc_tables`` prints them; a test checks that the README and
+the docs pages hold them as printed, so the documentation cannot drift from the code.
 """
 
 from __future__ import annotations
 
 from ..core.config import PARAM_SECTIONS
 from ..core.schema import Param, params_of
-from ..graph.support import BRAIN_PARAMS, COMMON_PARAMS
+from ..graph.params import BrainParams
 from ..graph.topics import GRAPH_TOPICS, GraphTopic
-from ..nodes.hunter import HUNTER_PARAMS
-from ..nodes.world import WORLD_PARAMS
+from ..nodes.hunter import HunterParams
+from ..nodes.world import WorldParams
 
 
 def scenario_table() -> str:
@@ -41,9 +41,9 @@ def node_table() -> str:
     """Every node's ROS parameters."""
     rows = ["| node | parameter | default | range | settable at run time | meaning |",
             "| --- | --- | --- | --- | --- | --- |"]
-    rows += _node_rows("world", WORLD_PARAMS)
-    rows += _node_rows("coordinator", (*COMMON_PARAMS, *BRAIN_PARAMS))
-    rows += _node_rows("hunter", HUNTER_PARAMS)
+    rows += _node_rows("world", params_of(WorldParams))
+    rows += _node_rows("coordinator", params_of(BrainParams))
+    rows += _node_rows("hunter", params_of(HunterParams))
     return "\n".join(rows)
 
 
