@@ -20,8 +20,8 @@ from wolfhunt_ros.core.apf import (
     speed_limit,
 )
 from wolfhunt_ros.core.config import ApfParams, load_scenario
+from wolfhunt_ros.core.drive import integrate_holonomic
 from wolfhunt_ros.core.geometry import obstacle_array
-from wolfhunt_ros.core.world import integrate
 
 NO_ROBOTS = np.zeros((0, 2))
 
@@ -173,7 +173,7 @@ def apf_steps(scenario, positions, target, steps=30):
         v = apf_velocity(positions, targets, np.arange(len(positions)), positions, obstacles,
                          scenario.apf, scenario.robot.radius, scenario.robot.max_speed,
                          scenario.control_period)
-        positions = integrate(positions, v, scenario.control_period, scenario.workspace,
+        positions = integrate_holonomic(positions, v, scenario.control_period, scenario.workspace,
                               scenario.robot.radius)
         yield positions
 
@@ -249,6 +249,6 @@ def test_squeezed_between_two_obstacles_a_robot_does_not_overshoot():
     for _ in range(30):
         v = apf_velocity(positions, arr([0.0, 0.0]), np.array([0]), positions, obstacles,
                          scenario.apf, 0.2, 2.0, 0.1)
-        positions = integrate(positions, v, 0.1, scenario.workspace, 0.2)
+        positions = integrate_holonomic(positions, v, 0.1, scenario.workspace, 0.2)
         gaps = np.sqrt(((positions[0] - obstacles[:, :2]) ** 2).sum(axis=1)) - obstacles[:, 2]
         assert (gaps > 0.2).all()

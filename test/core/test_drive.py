@@ -11,6 +11,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from wolfhunt_ros.core.config import (
+    DRIVES,
     RobotSpec,
     default_scenario_path,
     load_scenario,
@@ -19,11 +20,13 @@ from wolfhunt_ros.core.config import (
 )
 from wolfhunt_ros.core.coordinator import Coordinator
 from wolfhunt_ros.core.drive import (
-    command_from_twist,
+    DRIVE_MODELS,
+    DiffDrive,
+    Holonomic,
+    drive_of,
     heading_vectors,
     integrate_unicycle,
     start_headings,
-    twist_fields,
     unicycle_command,
     yaw,
     yaw_quaternions,
@@ -119,10 +122,20 @@ def test_the_yaw_quaternion_and_back():
 
 
 def test_commands_as_twists():
-    assert twist_fields("holonomic", (1.5, -0.5)) == (1.5, -0.5, 0.0)
-    assert twist_fields("diff_drive", (1.5, -0.5)) == (1.5, 0.0, -0.5)
-    assert command_from_twist("holonomic", 1.5, -0.5, 9.0) == (1.5, -0.5)
-    assert command_from_twist("diff_drive", 1.5, 9.0, -0.5) == (1.5, -0.5)
+    assert Holonomic().twist_fields((1.5, -0.5)) == (1.5, -0.5, 0.0)
+    assert DiffDrive().twist_fields((1.5, -0.5)) == (1.5, 0.0, -0.5)
+    assert Holonomic().command_from_twist(1.5, -0.5, 9.0) == (1.5, -0.5)
+    assert DiffDrive().command_from_twist(1.5, 9.0, -0.5) == (1.5, -0.5)
+
+
+def test_each_drive_is_looked_up_by_its_name_and_knows_its_heading():
+    assert sorted(DRIVE_MODELS) == sorted(DRIVES)
+    assert isinstance(drive_of(DIFF), DiffDrive) and drive_of(DIFF).has_heading
+    assert isinstance(drive_of(PAPER), Holonomic) and not drive_of(PAPER).has_heading
+    assert Holonomic().start_headings(PAPER) is None
+    assert DiffDrive().start_headings(DIFF).tolist() == start_headings(DIFF).tolist()
+    with pytest.raises(ValueError, match="needs its orientation"):
+        DiffDrive().command(np.zeros((1, 2)), np.ones(1), None, DIFF.robot)
 
 
 def test_start_headings_face_the_nearest_prey_unless_given():
@@ -238,7 +251,7 @@ def graph_like_run(scenario, seed):
     world = hunt.world
     coordinator = Coordinator(scenario)
     brains = [HunterBrain(scenario, name, seed) for name in world.names]
-    drive = scenario.robot.drive
+    drive = drive_of(scenario)
     while True:
         packs = coordinator.assign_packs(world.names, world.positions, world.targets,
                                          [c is None for c in world.caught])
@@ -253,9 +266,9 @@ def graph_like_run(scenario, seed):
                             else np.array(world.orientations.tolist()))
             # as a hunter node: it steers from the step's state, but at a decision state
             seen = None if k == 0 else (tuple(world.target), world.step)
-            twists = [twist_fields(drive, b.velocity(positions, orientations, seen))
+            twists = [drive.twist_fields(b.velocity(positions, orientations, seen))
                       for b in brains]
-            hunt.control_step(np.array([command_from_twist(drive, *t) for t in twists]))
+            hunt.control_step(np.array([drive.command_from_twist(*t) for t in twists]))
 
 
 @pytest.mark.parametrize("drive", ["holonomic", "diff_drive"])

@@ -11,13 +11,13 @@ from hypothesis import strategies as st
 
 from wolfhunt_ros.core import world
 from wolfhunt_ros.core.config import Obstacle, Workspace, default_scenario_path, load_scenario
+from wolfhunt_ros.core.drive import integrate_holonomic
 from wolfhunt_ros.core.geometry import in_obstacle, obstacle_array
 from wolfhunt_ros.core.world import (
     Metrics,
     RandomWalkPrey,
     check_capture,
     check_wall_capture,
-    integrate,
 )
 
 NAMES = ["a", "b", "c", "d"]
@@ -111,7 +111,7 @@ def test_same_seed_same_walk_and_other_seed_other_walk():
 
 def test_integration_clips_the_body_to_the_walls():
     scenario = load_scenario(default_scenario_path())
-    moved = integrate(np.array([[19.9, 5.0]]), np.array([[2.0, 1.0]]), 0.1,
+    moved = integrate_holonomic(np.array([[19.9, 5.0]]), np.array([[2.0, 1.0]]), 0.1,
                       scenario.workspace, 0.2)
     assert moved.tolist() == [[19.8, 5.1]]
 

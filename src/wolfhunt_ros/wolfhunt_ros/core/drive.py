@@ -40,19 +40,29 @@ the yaw quaternion ``(0, 0, sin(θ/2), cos(θ/2))``; :func:`yaw_quaternions` giv
 or a bag reader that has the pose computes the same bits as the headless loop.
 
 **Commands as Twists.** A command row is what a ``geometry_msgs/Twist`` carries
-(:func:`twist_fields`): holonomic ``(linear.x, linear.y)`` in the map frame, with
+(:meth:`Drive.twist_fields`): holonomic ``(linear.x, linear.y)`` in the map frame, with
 ``angular.z = 0``; diff_drive ``(linear.x, angular.z) = (v, ω)`` with ``linear.y = 0``.
+
+**One object per drive.** :class:`Holonomic` and :class:`DiffDrive` hold what differs
+between the two: the Twist fields, the start headings, the controller and the kinematics.
+:func:`drive_of` looks a scenario's up once, by ``robot.drive``; nothing else compares
+the drive's name.
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from typing import ClassVar
 
 import numpy as np
 
-from .config import DIFF_DRIVE, Scenario, Workspace
+from .apf import saturate
+from .config import DIFF_DRIVE, HOLONOMIC, RobotParams, Scenario, Workspace
 from .types import Array
+
+TwistFields = tuple[float, float, float]
+"""A Twist's ``(linear.x, linear.y, angular.z)``."""
 
 
 def start_headings(scenario: Scenario) -> Array:
@@ -146,21 +156,122 @@ def integrate_unicycle(positions: Array, headings: Array, commands: Array, dt: f
     return moved, wrap_headings(headings + omega * dt)
 
 
-def twist_fields(drive: str, command: Sequence[float]) -> tuple[float, float, float]:
-    """A command row as a Twist's ``(linear.x, linear.y, angular.z)`` under ``drive``."""
-    if drive == DIFF_DRIVE:
-        return (float(command[0]), 0.0, float(command[1]))
-    return (float(command[0]), float(command[1]), 0.0)
+def integrate_holonomic(positions: Array, velocities: Array, dt: float, workspace: Workspace,
+                        robot_radius: float) -> Array:
+    """Holonomic kinematics, ``q ← q + v·dt``, the body kept inside the workspace walls.
 
-
-def command_from_twist(drive: str, linear_x: float, linear_y: float,
-                       angular_z: float) -> tuple[float, float]:
-    """The command row a robot under ``drive`` takes from a Twist's three fields.
-
-    A diff-drive base reads ``linear.x`` and ``angular.z`` and ignores ``linear.y``; a
-    holonomic robot (which has no heading) reads ``linear.x`` and ``linear.y`` and ignores
-    ``angular.z``.
+    Row by row in Python floats (a handful of robots; NumPy calls cost more than their
+    arithmetic), with the bits of ``np.minimum(np.maximum(q + v·dt, low), high)``: on a tie
+    the bound, and NaN passes through.
     """
-    if drive == DIFF_DRIVE:
+    x_low, x_high = workspace.x_min + robot_radius, workspace.x_max - robot_radius
+    y_low, y_high = workspace.y_min + robot_radius, workspace.y_max - robot_radius
+    moved: list[float] = []  # flat: NumPy builds an array from it faster than from rows
+    for (x, y), (vx, vy) in zip(positions.tolist(), velocities.tolist(), strict=True):
+        x += vx * dt
+        y += vy * dt
+        x = x_low if x <= x_low else x
+        y = y_low if y <= y_low else y
+        moved += (x_high if x >= x_high else x, y_high if y >= y_high else y)
+    return np.array(moved, dtype=np.float64).reshape(positions.shape)
+
+
+class Drive:
+    """A robot model: its commands as Twists, its start, its controller, its kinematics."""
+
+    #: The model's name in ``robot.drive``.
+    name: ClassVar[str]
+    #: Whether the robot has a heading (its pose's orientation).
+    has_heading: ClassVar[bool]
+
+    def twist_fields(self, command: Sequence[float]) -> TwistFields:
+        """A command row as a Twist's ``(linear.x, linear.y, angular.z)``."""
+        raise NotImplementedError
+
+    def command_from_twist(self, linear_x: float, linear_y: float,
+                           angular_z: float) -> tuple[float, float]:
+        """The command row the robot takes from a Twist's three fields."""
+        raise NotImplementedError
+
+    def start_headings(self, scenario: Scenario) -> Array | None:
+        """Each robot's heading at the start, or ``None`` for a robot without one."""
+        return None
+
+    def command(self, force: Array, limit: Array, orientations: Array | None,
+                robot: RobotParams) -> Array:
+        """The command rows from the APF's force rows (``limit``: their speed limits)."""
+        raise NotImplementedError
+
+    def integrate(self, positions: Array, headings: Array | None, commands: Array, dt: float,
+                  workspace: Workspace, robot_radius: float) -> tuple[Array, Array | None]:
+        """One control step of ``commands``: the new positions and headings."""
+        raise NotImplementedError
+
+
+class Holonomic(Drive):
+    """A point that moves at its commanded velocity, ``q̇ = u`` (map frame)."""
+
+    name = HOLONOMIC
+    has_heading = False
+
+    def twist_fields(self, command: Sequence[float]) -> TwistFields:
+        """``(linear.x, linear.y, 0)``: the velocity in the map frame."""
+        return (float(command[0]), float(command[1]), 0.0)
+
+    def command_from_twist(self, linear_x: float, linear_y: float,
+                           angular_z: float) -> tuple[float, float]:
+        """``linear.x`` and ``linear.y``; ``angular.z`` is ignored (no heading to turn)."""
+        return (linear_x, linear_y)
+
+    def command(self, force: Array, limit: Array, orientations: Array | None,
+                robot: RobotParams) -> Array:
+        """The force saturated at each row's limit: the velocity is the command."""
+        return saturate(force, limit)
+
+    def integrate(self, positions: Array, headings: Array | None, commands: Array, dt: float,
+                  workspace: Workspace, robot_radius: float) -> tuple[Array, Array | None]:
+        """:func:`integrate_holonomic`; no heading."""
+        return integrate_holonomic(positions, commands, dt, workspace, robot_radius), None
+
+
+class DiffDrive(Drive):
+    """A unicycle moving along its heading, ``(v, ω)``, by the look-ahead controller."""
+
+    name = DIFF_DRIVE
+    has_heading = True
+
+    def twist_fields(self, command: Sequence[float]) -> TwistFields:
+        """``(linear.x, 0, angular.z) = (v, 0, ω)``."""
+        return (float(command[0]), 0.0, float(command[1]))
+
+    def command_from_twist(self, linear_x: float, linear_y: float,
+                           angular_z: float) -> tuple[float, float]:
+        """``linear.x`` and ``angular.z``, as a diff-drive base reads them; not ``linear.y``."""
         return (linear_x, angular_z)
-    return (linear_x, linear_y)
+
+    def start_headings(self, scenario: Scenario) -> Array | None:
+        """:func:`start_headings`."""
+        return start_headings(scenario)
+
+    def command(self, force: Array, limit: Array, orientations: Array | None,
+                robot: RobotParams) -> Array:
+        """Eqs. D1-D4 (:func:`unicycle_command`) from the force saturated at ``v_max``."""
+        if orientations is None:
+            raise ValueError("a diff_drive robot's command needs its orientation")
+        return unicycle_command(saturate(force, robot.max_speed), orientations,
+                                robot.look_ahead, robot.max_angular_speed, limit)
+
+    def integrate(self, positions: Array, headings: Array | None, commands: Array, dt: float,
+                  workspace: Workspace, robot_radius: float) -> tuple[Array, Array | None]:
+        """:func:`integrate_unicycle`."""
+        assert headings is not None, "a diff_drive robot has a heading"
+        return integrate_unicycle(positions, headings, commands, dt, workspace, robot_radius)
+
+
+DRIVE_MODELS: dict[str, Drive] = {d.name: d for d in (Holonomic(), DiffDrive())}
+"""Every drive by its name in ``robot.drive``."""
+
+
+def drive_of(scenario: Scenario) -> Drive:
+    """The drive of the scenario's robots."""
+    return DRIVE_MODELS[scenario.robot.drive]

@@ -18,9 +18,9 @@ import math
 import numpy as np
 from numpy.typing import NDArray
 
-from .apf import apf_field, apf_velocity, attractive_force, saturate
-from .config import DIFF_DRIVE, Scenario
-from .drive import unicycle_command
+from .apf import apf_field, apf_velocity, attractive_force
+from .config import Scenario
+from .drive import drive_of
 from .encircle import lead_target
 from .geometry import obstacle_array
 from .rng import DecisionStream
@@ -41,11 +41,13 @@ def command_velocity(scenario: Scenario, positions: Array, virtual_targets: Arra
     command is that velocity; a diff_drive robot's is ``(v, ω)`` from it by the look-ahead
     controller (:func:`~wolfhunt_ros.core.drive.unicycle_command`), which needs the rows'
     ``orientations`` (their yaw quaternions' ``(z, w)``). Either is a row of what the
-    robot's Twist carries (:func:`~wolfhunt_ros.core.drive.twist_fields`).
+    robot's Twist carries (:meth:`~wolfhunt_ros.core.drive.Drive.twist_fields`); the
+    scenario's :class:`~wolfhunt_ros.core.drive.Drive` makes it from the force.
     """
     robot = scenario.robot
+    drive = drive_of(scenario)
     repulsion = STRATEGIES[scenario.strategy].repulsion
-    if repulsion and robot.drive != DIFF_DRIVE:
+    if repulsion and not drive.has_heading:  # the holonomic APF velocity, in one call
         return apf_velocity(positions, virtual_targets, self_indices, robot_positions,
                             obstacles, scenario.apf, robot.radius, robot.max_speed,
                             scenario.control_period)
@@ -56,12 +58,7 @@ def command_velocity(scenario: Scenario, positions: Array, virtual_targets: Arra
     else:
         force = attractive_force(positions, virtual_targets, scenario.apf.attraction)
         limit = np.full(positions.shape[0], robot.max_speed)
-    if robot.drive != DIFF_DRIVE:
-        return saturate(force, limit)
-    if orientations is None:
-        raise ValueError("a diff_drive robot's command needs its orientation")
-    return unicycle_command(saturate(force, robot.max_speed), orientations, robot.look_ahead,
-                            robot.max_angular_speed, limit)
+    return drive.command(force, limit, orientations, robot)
 
 
 def full_speed_target(position: Point, goal: Point, scenario: Scenario) -> Point:

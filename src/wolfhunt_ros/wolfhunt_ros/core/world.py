@@ -17,8 +17,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from .apf import PYTHON_PAIRS, repulsion_magnitude
-from .config import DIFF_DRIVE, Obstacle, Scenario, Workspace
-from .drive import integrate_unicycle, start_headings, yaw, yaw_quaternions
+from .config import Obstacle, Scenario, Workspace
+from .drive import drive_of, yaw, yaw_quaternions
 from .geometry import in_obstacle, obstacle_array, widest_gap, wrap
 from .rng import agent_generator
 from .types import Array, Point
@@ -40,26 +40,6 @@ MAXMIN_REACH = (1.0, 0.5)
 def prey_name(index: int) -> str:
     """The name (and random stream) of prey ``index``: ``target``, ``target_2``, ..."""
     return PREY_NAME if index == 0 else f"{PREY_NAME}_{index + 1}"
-
-
-def integrate(positions: Array, velocities: Array, dt: float, workspace: Workspace,
-              robot_radius: float) -> Array:
-    """Holonomic kinematics, ``q ← q + v·dt``, the body kept inside the workspace walls.
-
-    Row by row in Python floats (a handful of robots; NumPy calls cost more than their
-    arithmetic), with the bits of ``np.minimum(np.maximum(q + v·dt, low), high)``: on a tie
-    the bound, and NaN passes through.
-    """
-    x_low, x_high = workspace.x_min + robot_radius, workspace.x_max - robot_radius
-    y_low, y_high = workspace.y_min + robot_radius, workspace.y_max - robot_radius
-    moved: list[float] = []  # flat: NumPy builds an array from it faster than from rows
-    for (x, y), (vx, vy) in zip(positions.tolist(), velocities.tolist(), strict=True):
-        x += vx * dt
-        y += vy * dt
-        x = x_low if x <= x_low else x
-        y = y_low if y <= y_low else y
-        moved += (x_high if x >= x_high else x, y_high if y >= y_high else y)
-    return np.array(moved, dtype=np.float64).reshape(positions.shape)
 
 
 def _reflect(value: float, low: float, high: float) -> float:
@@ -471,8 +451,8 @@ class World:
         self.names = scenario.robot_names
         self.obstacles = obstacle_array(scenario.obstacles)
         self.positions: Array = np.array([r.start for r in scenario.robots], dtype=np.float64)
-        self.headings: Array | None = (start_headings(scenario)
-                                       if scenario.robot.drive == DIFF_DRIVE else None)
+        self.drive = drive_of(scenario)
+        self.headings: Array | None = self.drive.start_headings(scenario)
         self.targets: list[Point] = list(scenario.target.starts)
         self.caught: list[int | None] = [None] * len(self.targets)
         self.encircling: list[tuple[str, ...]] = [()] * len(self.targets)
@@ -510,20 +490,16 @@ class World:
     def apply_velocities(self, velocities: Array) -> None:
         """One control step: integrate the robots' commands (rows in robot order).
 
-        A row is what the robot's ``Twist`` carries (:func:`~.drive.twist_fields`):
-        holonomic ``(linear.x, linear.y)``, the velocity in the map frame (:func:`integrate`);
-        diff_drive ``(linear.x, angular.z)``, the forward speed and the turn rate
-        (:func:`~.drive.integrate_unicycle`).
+        A row is what the robot's ``Twist`` carries (:meth:`~.drive.Drive.twist_fields`):
+        holonomic ``(linear.x, linear.y)``, the velocity in the map frame; diff_drive
+        ``(linear.x, angular.z)``, the forward speed and the turn rate. The robots' drive
+        integrates them (:meth:`~.drive.Drive.integrate`).
         """
         previous = self.positions
         scenario = self.scenario
-        if self.headings is not None:
-            self.positions, self.headings = integrate_unicycle(
-                previous, self.headings, velocities, scenario.control_period,
-                scenario.workspace, scenario.robot.radius)
-        else:
-            self.positions = integrate(previous, velocities, scenario.control_period,
-                                       scenario.workspace, scenario.robot.radius)
+        self.positions, self.headings = self.drive.integrate(
+            previous, self.headings, velocities, scenario.control_period, scenario.workspace,
+            scenario.robot.radius)
         self.metrics.observe(self.positions, previous)
         self.step += 1
 

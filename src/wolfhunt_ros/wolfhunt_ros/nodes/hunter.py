@@ -43,7 +43,7 @@ from rclpy.node import Node
 
 from wolfhunt_msgs.msg import HunterDecision, HuntStatus, RoleArray, Step
 
-from ..core.drive import twist_fields
+from ..core.drive import drive_of
 from ..core.hunter import HunterBrain
 from ..core.pacing import DecisionClock, LockstepRoles, OwnRoles, StepInbox, StepInput
 from ..core.packs import PackRoles
@@ -86,6 +86,7 @@ class HunterNode(Node):
         self.robot = robot
         self.lockstep = self.params.lockstep
         self.brain = HunterBrain(self.scenario, robot, self.scenario.seed)
+        self.drive = drive_of(self.scenario)
         self.guard = InputGuard(self)
         names = self.scenario.robot_names
         prey_count = len(self.scenario.target.starts)
@@ -268,7 +269,7 @@ class HunterNode(Node):
 
     def _command(self, command: tuple[float, float]) -> None:
         """Send ``command`` as the robot's Twist (what it means depends on the drive)."""
-        self.cmd_vel_pub.publish(twist_to_msg(twist_fields(self.scenario.robot.drive, command)))
+        self.cmd_vel_pub.publish(twist_to_msg(self.drive.twist_fields(command)))
         self._moving = command != (0.0, 0.0)
 
 

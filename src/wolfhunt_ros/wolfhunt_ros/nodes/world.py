@@ -66,7 +66,7 @@ from wolfhunt_msgs.msg import HunterDecision, HuntStatus, RoleArray, Step
 
 from ..core.config import scenario_to_dict
 from ..core.coordinator import reported_packs
-from ..core.drive import command_from_twist, twist_fields
+from ..core.drive import drive_of
 from ..core.engine import Hunt
 from ..core.io import JsonlStream, write_json
 from ..core.pacers import LockstepPacer, Outages, Pacer, RealtimePacer
@@ -168,6 +168,7 @@ class WorldNode(Node):
         params = self.params
         self.scenario = params.scenario()
         self.teleop = params.prey == "teleop"
+        self.drive = drive_of(self.scenario)
         prey_count = len(self.scenario.target.starts)
         if self.teleop and prey_count > 1:
             raise ParameterError(f"prey: teleop drives one prey, and the config has "
@@ -250,7 +251,7 @@ class WorldNode(Node):
         if not self.guard.accepts(ROBOT_CMD_VEL.of(name), twist_problem("cmd_vel", msg)):
             return
         # The command a robot of the scenario's drive takes from the Twist.
-        command = command_from_twist(self.scenario.robot.drive, *twist_from_msg(msg))
+        command = self.drive.command_from_twist(*twist_from_msg(msg))
         if self.pacer.on_velocity(name, command) and self.started and not self.finished:
             self._advance_if_complete()
 
@@ -436,10 +437,9 @@ class WorldNode(Node):
         """Every pose of the current step, ``/clock`` and the step (in lockstep: the barrier)."""
         world, period = self.hunt.world, self.scenario.control_period
         orientations = world.orientations
-        drive = self.scenario.robot.drive
         for i, name in enumerate(world.names):
             self._publish_pose(self.pose_pubs[i], self.odom_pubs[i], world.positions[i],
-                               twist_fields(drive, self.velocities[i]), name,
+                               self.drive.twist_fields(self.velocities[i]), name,
                                IDENTITY if orientations is None else orientations[i])
         for k, name in enumerate(self.prey):
             self._publish_pose(self.prey_pose_pubs[k], self.prey_odom_pubs[k],

@@ -37,7 +37,7 @@ from rosbags.typesys.store import Typestore
 
 from ..core.config import ConfigError, scenario_from_text
 from ..core.coordinator import reported_packs
-from ..core.drive import DIFF_DRIVE, yaw
+from ..core.drive import drive_of, yaw
 from ..core.packs import Packs, Reported
 from ..core.trace import TraceLine, trace_line
 from ..core.world import prey_name
@@ -447,7 +447,7 @@ def trace_in(reader: AnyReader) -> list[TraceLine]:
     except ConfigError as exc:
         raise BagError(str(exc)) from None
     names, prey_count = scenario.robot_names, len(scenario.target.starts)
-    diff_drive = scenario.robot.drive == DIFF_DRIVE
+    diff_drive = drive_of(scenario).has_heading
     caught = _caught(path, reader, prey_count) if prey_count > 1 else [None]
     steps: dict[int, tuple[Any, int]] = {}  # stamp (ns) of a decision step -> (it, received)
     for m in bag_messages(reader, [STEP.name]):
