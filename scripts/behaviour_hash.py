@@ -22,9 +22,6 @@ import sys
 from collections.abc import Iterator
 
 from wolfhunt_ros.core.config import (
-    DRIVES,
-    PreyParams,
-    Scenario,
     default_scenario_path,
     load_scenario,
     with_drive,
@@ -32,6 +29,7 @@ from wolfhunt_ros.core.config import (
 )
 from wolfhunt_ros.core.engine import run
 from wolfhunt_ros.core.generate import random_scenario
+from wolfhunt_ros.core.scenario import DRIVES, PreyParams, Scenario
 from wolfhunt_ros.core.schema import params_of
 from wolfhunt_ros.core.strategy import STRATEGIES
 

@@ -28,7 +28,7 @@ from pathlib import Path
 from typing import Any
 
 from wolfhunt_ros.core.config import default_scenario_path
-from wolfhunt_ros.study.experiments import wilson
+from wolfhunt_ros.study.outcomes import wilson
 
 REPO = Path(__file__).resolve().parents[2]
 DEMO = REPO / "scripts" / "run_demo.sh"

@@ -31,9 +31,10 @@ import time
 from collections.abc import Iterator
 from pathlib import Path
 
-from wolfhunt_ros.core.config import DRIVES, CaptureParams, Scenario, with_drive
+from wolfhunt_ros.core.config import with_drive
 from wolfhunt_ros.core.engine import run
 from wolfhunt_ros.core.generate import crowd_scene, random_scenario
+from wolfhunt_ros.core.scenario import DRIVES, CaptureParams, Scenario
 from wolfhunt_ros.core.strategy import STRATEGIES
 
 STRATEGY_NAMES = tuple(name for name, s in STRATEGIES.items() if s.repulsion)

@@ -19,9 +19,10 @@ from wolfhunt_ros.core.apf import (
     saturate,
     speed_limit,
 )
-from wolfhunt_ros.core.config import ApfParams, load_scenario
+from wolfhunt_ros.core.config import load_scenario
 from wolfhunt_ros.core.drive import integrate_holonomic
 from wolfhunt_ros.core.geometry import obstacle_array
+from wolfhunt_ros.core.scenario import ApfParams
 
 NO_ROBOTS = np.zeros((0, 2))
 

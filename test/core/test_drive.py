@@ -11,8 +11,6 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from wolfhunt_ros.core.config import (
-    DRIVES,
-    RobotSpec,
     default_scenario_path,
     load_scenario,
     with_drive,
@@ -34,6 +32,7 @@ from wolfhunt_ros.core.drive import (
 from wolfhunt_ros.core.engine import Hunt, run
 from wolfhunt_ros.core.geometry import obstacle_array
 from wolfhunt_ros.core.hunter import HunterBrain, command_velocity
+from wolfhunt_ros.core.scenario import DRIVES, RobotSpec
 
 PAPER = load_scenario(default_scenario_path())
 DIFF = with_drive(PAPER, "diff_drive")

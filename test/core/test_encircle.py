@@ -11,9 +11,6 @@ import pytest
 from wolfhunt_ros.core.apf import attractive_force, saturate
 from wolfhunt_ros.core.config import (
     ConfigError,
-    Obstacle,
-    PreyParams,
-    TargetSpec,
     default_scenario_path,
     load_scenario,
     scenario_from_dict,
@@ -33,7 +30,8 @@ from wolfhunt_ros.core.engine import run
 from wolfhunt_ros.core.generate import random_scenario
 from wolfhunt_ros.core.geometry import widest_gap
 from wolfhunt_ros.core.hunter import HunterBrain, follow
-from wolfhunt_ros.core.world import PREY_MODELS
+from wolfhunt_ros.core.prey import PREY_MODELS
+from wolfhunt_ros.core.scenario import Obstacle, PreyParams, TargetSpec
 from wolfhunt_ros.core.wsa import Role, RoleState
 
 

@@ -8,16 +8,9 @@ import math
 import numpy as np
 import pytest
 
-from wolfhunt_ros.core.config import (
-    Obstacle,
-    PreyParams,
-    default_scenario_path,
-    load_scenario,
-    scenario_from_dict,
-)
+from wolfhunt_ros.core.config import default_scenario_path, load_scenario, scenario_from_dict
 from wolfhunt_ros.core.engine import Hunt, run
-from wolfhunt_ros.core.schema import params_of
-from wolfhunt_ros.core.world import (
+from wolfhunt_ros.core.prey import (
     PREY_MODELS,
     EvasivePrey,
     MaxminPrey,
@@ -25,6 +18,8 @@ from wolfhunt_ros.core.world import (
     VoronoiPrey,
     control_step_length,
 )
+from wolfhunt_ros.core.scenario import Obstacle, PreyParams
+from wolfhunt_ros.core.schema import params_of
 
 
 @pytest.fixture(scope="module")

@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 import pytest
 
-from wolfhunt_ros.core.config import PARAM_SECTIONS, WsaParams
+from wolfhunt_ros.core.scenario import PARAM_SECTIONS, WsaParams
 from wolfhunt_ros.core.schema import Bound, Param, param, params_of
 
 

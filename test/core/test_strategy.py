@@ -8,7 +8,6 @@ import numpy as np
 import pytest
 
 from wolfhunt_ros.core.config import (
-    DRIVES,
     ConfigError,
     default_scenario_path,
     load_scenario,
@@ -19,8 +18,9 @@ from wolfhunt_ros.core.config import (
 from wolfhunt_ros.core.engine import run
 from wolfhunt_ros.core.generate import random_scenario
 from wolfhunt_ros.core.hunter import HunterBrain, command_velocity, full_speed_target
+from wolfhunt_ros.core.prey import PREY_MODELS
+from wolfhunt_ros.core.scenario import DRIVES
 from wolfhunt_ros.core.strategy import STRATEGIES
-from wolfhunt_ros.core.world import PREY_MODELS
 from wolfhunt_ros.core.wsa import Behaviour, Role, RoleState, assign_roles
 
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from wolfhunt_ros.core.config import Obstacle, Workspace
+from wolfhunt_ros.core.scenario import Obstacle, Workspace
 from wolfhunt_ros.core.voronoi import (
     WALL,
     area,

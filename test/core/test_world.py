@@ -10,15 +10,12 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from wolfhunt_ros.core import world
-from wolfhunt_ros.core.config import Obstacle, Workspace, default_scenario_path, load_scenario
+from wolfhunt_ros.core.config import default_scenario_path, load_scenario
 from wolfhunt_ros.core.drive import integrate_holonomic
 from wolfhunt_ros.core.geometry import in_obstacle, obstacle_array
-from wolfhunt_ros.core.world import (
-    Metrics,
-    RandomWalkPrey,
-    check_capture,
-    check_wall_capture,
-)
+from wolfhunt_ros.core.prey import RandomWalkPrey
+from wolfhunt_ros.core.scenario import Obstacle, Workspace
+from wolfhunt_ros.core.world import Metrics, check_capture, check_wall_capture
 
 NAMES = ["a", "b", "c", "d"]
 

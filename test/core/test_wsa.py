@@ -8,7 +8,7 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from wolfhunt_ros.core.config import Workspace, WsaParams
+from wolfhunt_ros.core.scenario import Workspace, WsaParams
 from wolfhunt_ros.core.wsa import (
     Behaviour,
     Role,

@@ -12,7 +12,7 @@ from hypothesis import strategies as st
 from wolfhunt_ros.core.config import default_scenario_path, load_scenario, with_drive
 from wolfhunt_ros.core.engine import run
 from wolfhunt_ros.core.generate import random_scenario
-from wolfhunt_ros.study import experiments, report, runs
+from wolfhunt_ros.study import experiments, outcomes, presets, report, runs, stats
 from wolfhunt_ros.tools import sim as sim_cli
 
 SMALL = ["--seeds", "3", "--max-iterations", "40", "--strategies", "paper", "pursuit",
@@ -251,22 +251,22 @@ def test_wilson_interval_by_hand():
     # 8 of 10, z = 1.96, z² = 3.8416: centre (0.8 + 3.8416/20) / (1 + 3.8416/10)
     # = 0.99208 / 1.38416 = 0.716738; half-width 1.96 sqrt(0.8 x 0.2/10 + 3.8416/400)
     # / 1.38416 = 1.96 x 0.160012 / 1.38416 = 0.226580: [0.490158, 0.943318].
-    low, high = experiments.wilson(8, 10)
+    low, high = outcomes.wilson(8, 10)
     assert low == pytest.approx(0.490158, abs=1e-5)
     assert high == pytest.approx(0.943318, abs=1e-5)
-    assert experiments.wilson(0, 5)[0] == 0.0 and experiments.wilson(5, 5)[1] == 1.0
+    assert outcomes.wilson(0, 5)[0] == 0.0 and outcomes.wilson(5, 5)[1] == 1.0
 
 
 def test_student_t_against_hand_worked_quantiles():
     # df = 1: P(|T| <= t) = 2 atan(t)/π, so t = tan(0.475π) = 12.706205 at 95%.
     # df = 2: P(|T| <= t) = t/sqrt(t² + 2), so t² = 2 x 0.95²/(1 - 0.95²): t = 4.302653.
-    assert report.t_quantile(0.95, 1) == pytest.approx(12.706205, abs=1e-6)
-    assert report.t_quantile(0.95, 2) == pytest.approx(4.302653, abs=1e-6)
+    assert stats.t_quantile(0.95, 1) == pytest.approx(12.706205, abs=1e-6)
+    assert stats.t_quantile(0.95, 2) == pytest.approx(4.302653, abs=1e-6)
     # Printed tables (e.g. NIST/SEMATECH): 2.571 for 5, 2.228 for 10, 2.042 for 30,
     # 1.984 for 100; towards the normal 1.960.
     for df, table in ((5, 2.571), (10, 2.228), (30, 2.042), (100, 1.984), (5000, 1.960)):
-        assert report.t_quantile(0.95, df) == pytest.approx(table, abs=5e-4)
-    assert report.t_within(report.t_quantile(0.99, 7), 7) == pytest.approx(0.99)
+        assert stats.t_quantile(0.95, df) == pytest.approx(table, abs=5e-4)
+    assert stats.t_within(stats.t_quantile(0.99, 7), 7) == pytest.approx(0.99)
 
 
 def test_paired_difference_by_hand():
@@ -277,7 +277,7 @@ def test_paired_difference_by_hand():
     rows = [a_run(set="s", strategy=strategy, scenario="x", seed=seed, iterations=value)
             for strategy, values in (("a", (10, 20, 30)), ("b", (12, 21, 35)))
             for seed, value in enumerate(values)]
-    mean, low, high, n = report.paired_difference(rows, "s", "a", "b")
+    mean, low, high, n = stats.paired_difference(rows, "s", "a", "b")
     assert n == 3
     assert mean == pytest.approx(-2.6667, abs=1e-4)
     assert (low, high) == (pytest.approx(-7.837812, abs=1e-5),
@@ -285,9 +285,9 @@ def test_paired_difference_by_hand():
 
 
 def test_the_results_preset_runs_its_main_sets_on_both_drives():
-    specs = experiments.results_preset()
+    specs = presets.results_preset()
     diff = [s for s in specs if s.drive == "diff_drive"]
-    assert [s.name for s in diff] == [f"{name}-diff" for name in experiments.DIFF_DRIVE_SETS]
+    assert [s.name for s in diff] == [f"{name}-diff" for name in presets.DIFF_DRIVE_SETS]
     described = [{**s.describe(), "wall_time_s": None} for s in specs]
     for spec in diff:
         twin = report._holonomic_twin({**spec.describe(), "wall_time_s": None}, described)
@@ -298,9 +298,9 @@ def test_the_results_preset_runs_its_main_sets_on_both_drives():
 
 def test_diff_drive_sets_are_compared_with_their_holonomic_twins(tmp_path, monkeypatch):
     paper = str(default_scenario_path())
-    monkeypatch.setitem(experiments.PRESETS, "results", experiments.Preset(lambda: [
-        experiments.SetSpec("paper", paper, seeds=3, max_iterations=40),
-        experiments.SetSpec("paper-diff", paper, seeds=3, max_iterations=40,
+    monkeypatch.setitem(presets.PRESETS, "results", presets.Preset(lambda: [
+        presets.SetSpec("paper", paper, seeds=3, max_iterations=40),
+        presets.SetSpec("paper-diff", paper, seeds=3, max_iterations=40,
                             drive="diff_drive")], report.write_doc))
     out, doc = tmp_path / "out", tmp_path / "results.md"
     assert experiments.main(["--preset", "results", "--strategies", "paper", "encircle",
@@ -336,7 +336,7 @@ def test_flee_sets_report_failures_the_walls_rule_and_the_sealing_geometry(tmp_p
                                      for r in ("1", "1.2")}
     for row in rows:
         assert (row.failure is None) == row.captured
-        assert row.captured or row.failure in experiments.FAILURES
+        assert row.captured or row.failure in outcomes.FAILURES
         if row.captured:  # the paper's capture is one for the walls rule too
             assert row.wall_capture_iteration <= row.capture_iteration
     summary = json.loads((out / "summary.json").read_text())
@@ -353,12 +353,12 @@ def test_flee_sets_report_failures_the_walls_rule_and_the_sealing_geometry(tmp_p
 
 def test_failure_kinds_flush_and_the_walls_rule_by_hand():
     scenario = load_scenario(default_scenario_path())  # 20 x 20, capture radius 2
-    assert experiments.failure_kind((1.0, 1.5), scenario) == "corner"
-    assert experiments.failure_kind((1.0, 10.0), scenario) == "wall"
+    assert outcomes.failure_kind((1.0, 1.5), scenario) == "corner"
+    assert outcomes.failure_kind((1.0, 10.0), scenario) == "wall"
     # The obstacle at (10, 10) of radius 0.7: its surface 0.3 from (11, 10), within a
     # robot's diameter (0.4).
-    assert experiments.failure_kind((11.0, 10.0), scenario) == "obstacle"
-    assert experiments.failure_kind((13.0, 7.0), scenario) == "stalemate"
+    assert outcomes.failure_kind((11.0, 10.0), scenario) == "obstacle"
+    assert outcomes.failure_kind((13.0, 7.0), scenario) == "stalemate"
     assert experiments.flush((0.1, 10.0), scenario) and not experiments.flush((0.3, 10.0),
                                                                              scenario)
     # A prey flush on the west wall, robots north and south of it along the wall and one
@@ -369,4 +369,4 @@ def test_failure_kinds_flush_and_the_walls_rule_by_hand():
              {"iteration": 1, "target": [0.0, 10.0],
               "robots": {"a": {"position": [0.2, 11.0]}, "b": {"position": [0.2, 9.0]},
                          "c": {"position": [1.5, 10.0]}}}]
-    assert experiments.wall_capture_iteration(lines, scenario) == 1
+    assert outcomes.wall_capture_iteration(lines, scenario) == 1

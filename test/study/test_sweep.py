@@ -10,8 +10,8 @@ import pytest
 from wolfhunt_ros.core.config import default_scenario_path, load_scenario, with_fields
 from wolfhunt_ros.core.engine import run
 from wolfhunt_ros.core.generate import random_scenario
-from wolfhunt_ros.study import experiments, runs, sensitivity, sweep
-from wolfhunt_ros.study.report import iterations_by_run, paired
+from wolfhunt_ros.study import experiments, outcomes, runs, sensitivity, sensitivity_page, sweep
+from wolfhunt_ros.study.stats import iterations_by_run, paired
 
 SMALL = ["--seeds", "3", "--max-iterations", "40", "--strategies", "paper", "no-antagonists"]
 SWEEP = ["--sweep", "wsa.step_factor=0.04,0.05", "apf.repulsion=0.25:0.5:2"]
@@ -172,10 +172,10 @@ def test_median_interval_by_hand():
     # n = 10: P(B <= 1) = 11/1024, 2 x = 0.0215 <= 0.05; P(B <= 2) = 56/1024, 2 x = 0.109:
     # k = 2, the 2nd and 9th smallest. n = 6: 2 P(B <= 0) = 2/64 = 0.031: k = 1, the
     # extremes. n = 5: 2/32 = 0.0625 > 0.05: none.
-    assert experiments.median_interval([10, 1, 9, 2, 8, 3, 7, 4, 6, 5]) == (2, 9)
-    assert experiments.median_interval([6, 5, 4, 3, 2, 1]) == (1, 6)
-    assert experiments.median_interval([1, 2, 3, 4, 5]) is None
-    assert experiments.median_interval([]) is None
+    assert outcomes.median_interval([10, 1, 9, 2, 8, 3, 7, 4, 6, 5]) == (2, 9)
+    assert outcomes.median_interval([6, 5, 4, 3, 2, 1]) == (1, 6)
+    assert outcomes.median_interval([1, 2, 3, 4, 5]) is None
+    assert outcomes.median_interval([]) is None
 
 
 def _point(values, mean, collisions=0, delta=None, rate=1.0, interval=(0.95, 1.0)):
@@ -200,7 +200,7 @@ def test_the_verdicts_by_hand():
                                                "faster (95% CI 0.50 to 1.50, 5%")
     assert result.unsafe_speedups() == [reckless]
     assert any("**speed for safety**" in line and "S=0.2" in line
-               for line in sensitivity.safety([result]))
+               for line in sensitivity_page.safety([result]))
     calm = sensitivity.Result(study, "paper", {"name": "x"}, [slow, default], default)
     assert calm.matters() == ("matters little", slow)
     assert calm.default_verdict() == "the best: no safe value is detectably faster"

@@ -9,10 +9,11 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from wolfhunt_ros.core.config import Obstacle, default_scenario_path, load_scenario, with_drive
+from wolfhunt_ros.core.config import default_scenario_path, load_scenario, with_drive
 from wolfhunt_ros.core.engine import run
 from wolfhunt_ros.core.generate import random_scenario
 from wolfhunt_ros.core.io import write_jsonl
+from wolfhunt_ros.core.scenario import Obstacle
 from wolfhunt_ros.tools import plot
 
 FIGURE_SIZE = (960, 720)

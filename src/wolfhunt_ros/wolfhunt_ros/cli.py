@@ -10,7 +10,7 @@ from __future__ import annotations
 import argparse
 import textwrap
 
-from .core.config import PreyParams
+from .core.scenario import PreyParams
 from .core.schema import params_of
 from .core.strategy import DEFAULT_STRATEGY, STRATEGIES
 

@@ -21,7 +21,7 @@ from collections.abc import Sequence
 import numpy as np
 from numpy.typing import NDArray
 
-from .config import ApfParams
+from .scenario import ApfParams
 from .types import Array
 
 Rows = Sequence[Sequence[float]]

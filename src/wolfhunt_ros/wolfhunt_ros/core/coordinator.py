@@ -14,9 +14,9 @@ from __future__ import annotations
 import dataclasses
 from collections.abc import Mapping, Sequence
 
-from .config import Scenario
 from .encircle import RingPlanner
 from .packs import Packs, Reported, allocate
+from .scenario import Scenario
 from .strategy import STRATEGIES
 from .types import Array, Point
 from .wsa import Decision, Role, RoleState, assign_roles

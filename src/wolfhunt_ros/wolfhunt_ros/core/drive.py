@@ -58,7 +58,7 @@ from typing import ClassVar
 import numpy as np
 
 from .apf import saturate
-from .config import DIFF_DRIVE, HOLONOMIC, RobotParams, Scenario, Workspace
+from .scenario import DIFF_DRIVE, HOLONOMIC, RobotParams, Scenario, Workspace
 from .types import Array
 
 TwistFields = tuple[float, float, float]

@@ -64,8 +64,8 @@ from functools import lru_cache
 import numpy as np
 from numpy.typing import NDArray
 
-from .config import Scenario
 from .geometry import widest_gap, wrap
+from .scenario import Scenario
 from .types import Array, Point, Ring, Slot
 
 CLOSE_FRACTION = 0.6

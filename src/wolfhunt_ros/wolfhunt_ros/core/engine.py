@@ -31,10 +31,10 @@ from typing import Any
 
 import numpy as np
 
-from .config import Scenario
 from .coordinator import Coordinator
 from .hunter import HunterBrain, command_velocity
 from .packs import Packs
+from .scenario import Scenario
 from .strategy import STRATEGIES
 from .summary import RunResult, summarize
 from .trace import TraceLine, trace_line

@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 
-from .config import Obstacle, RobotSpec, Scenario, TargetSpec, Workspace, WsaParams
+from .scenario import Obstacle, RobotSpec, Scenario, TargetSpec, Workspace, WsaParams
 
 MAX_TRIES = 10_000
 

@@ -13,7 +13,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from .config import Obstacle
+from .scenario import Obstacle
 from .types import Array, Point
 
 

@@ -19,11 +19,11 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .apf import apf_field, apf_velocity, attractive_force
-from .config import Scenario
 from .drive import drive_of
 from .encircle import lead_target
 from .geometry import obstacle_array
 from .rng import DecisionStream
+from .scenario import Scenario
 from .strategy import STRATEGIES
 from .types import Array, Point
 from .voronoi import squeeze_point

@@ -24,8 +24,8 @@ import math
 from collections.abc import Sequence
 from functools import lru_cache
 
-from .config import Obstacle, Workspace
 from .geometry import in_obstacle
+from .scenario import Obstacle, Workspace
 from .types import Point
 
 WALL = -1

@@ -15,7 +15,7 @@ import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
-from .config import Workspace, WsaParams
+from .scenario import Workspace, WsaParams
 from .types import Point, Ring
 
 

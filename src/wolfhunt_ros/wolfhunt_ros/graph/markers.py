@@ -19,10 +19,10 @@ from builtin_interfaces.msg import Time
 from std_msgs.msg import ColorRGBA, Header
 from visualization_msgs.msg import Marker, MarkerArray
 
-from ..core.config import Scenario
 from ..core.drive import yaw_quaternions
+from ..core.prey import prey_name
+from ..core.scenario import Scenario
 from ..core.types import Point, Ring
-from ..core.world import prey_name
 from ..core.wsa import Role
 from .convert import point_to_msg
 

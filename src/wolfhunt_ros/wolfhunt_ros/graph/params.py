@@ -31,7 +31,8 @@ from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValu
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
-from ..core.config import MAX_ITERATIONS_BOUND, SEED_BOUND, Scenario, load_with_overrides
+from ..core.config import load_with_overrides
+from ..core.scenario import MAX_ITERATIONS_BOUND, SEED_BOUND, Scenario
 from ..core.schema import Bound, Param, param, params_of
 from .convert import POSE_TYPES
 from .topics import PREY_POSE, ROBOT_POSE

@@ -17,9 +17,7 @@ from typing import Any
 import rclpy
 from rclpy.context import Context
 from rclpy.duration import Duration
-from rclpy.exceptions import (
-    InvalidTopicNameException,
-)
+from rclpy.exceptions import InvalidTopicNameException
 from rclpy.executors import Executor, ExternalShutdownException
 from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
@@ -28,12 +26,10 @@ from rclpy.serialization import deserialize_message
 from rclpy.topic_endpoint_info import TopicEndpointInfo
 from rclpy.validate_topic_name import validate_topic_name
 
-from ..core.config import (
-    ConfigError,
-    Scenario,
-)
+from ..core.config import ConfigError
+from ..core.prey import prey_name
+from ..core.scenario import Scenario
 from ..core.types import Point
-from ..core.world import prey_name
 from .convert import pose_from_cdr, pose_from_msg, step_from_stamp
 from .params import BrainParams, ParameterError
 from .topics import (

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from ..core.world import prey_name
+from ..core.prey import prey_name
 
 
 @dataclass(frozen=True)

@@ -16,7 +16,7 @@ from geometry_msgs.msg import Twist
 
 from wolfhunt_msgs.msg import HunterDecision, HuntStatus, RoleArray, Step
 
-from ..core.config import Scenario
+from ..core.scenario import Scenario
 from ..core.strategy import STRATEGIES
 from ..core.types import Point
 from ..core.wsa import Behaviour, Role

@@ -50,13 +50,13 @@ from ..cli import (
 )
 from ..core.config import (
     ConfigError,
-    Scenario,
     config_file,
     default_scenario_path,
     load_with_overrides,
     scenario_to_dict,
 )
 from ..core.io import read_jsonl
+from ..core.scenario import Scenario
 from ..graph.topics import TARGET_CMD_VEL, brain_params, graph_topics, hunter_remaps
 from ..tools.bagfile import BagError, counts_in, opened_bag, trace_in
 from ..tools.view import SERVING

@@ -9,8 +9,8 @@ import sys
 from multiprocessing.connection import Connection
 from pathlib import Path
 
-from ..core.config import Scenario
 from ..core.io import read_jsonl
+from ..core.scenario import Scenario
 
 
 class Picture:

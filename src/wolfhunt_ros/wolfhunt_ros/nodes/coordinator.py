@@ -33,8 +33,8 @@ from wolfhunt_msgs.msg import HuntStatus, RoleArray, Step
 
 from ..core.coordinator import Coordinator
 from ..core.pacing import StepInbox, fresh
+from ..core.prey import prey_name
 from ..core.types import Array, Point
-from ..core.world import prey_name
 from ..core.wsa import convergence_distance
 from ..graph.convert import hunted_from_msg, roles_to_msg
 from ..graph.params import BrainParams, NodeParameters

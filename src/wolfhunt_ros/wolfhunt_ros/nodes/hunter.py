@@ -47,9 +47,9 @@ from ..core.drive import drive_of
 from ..core.hunter import HunterBrain
 from ..core.pacing import DecisionClock, LockstepRoles, OwnRoles, StepInbox, StepInput
 from ..core.packs import PackRoles
+from ..core.prey import prey_name
 from ..core.schema import Bound, param
 from ..core.types import Point
-from ..core.world import prey_name
 from ..core.wsa import Decision
 from ..graph.convert import decision_to_msg, pack_roles_from_msg, sim_time_to_msg, twist_to_msg
 from ..graph.params import BrainParams, NodeParameters, ParameterError

@@ -71,10 +71,10 @@ from ..core.engine import Hunt
 from ..core.io import JsonlStream, write_json
 from ..core.pacers import LockstepPacer, Outages, Pacer, RealtimePacer
 from ..core.packs import Reported
+from ..core.prey import prey_name
 from ..core.schema import Bound, param
 from ..core.trace import TraceLine
 from ..core.types import Point, Ring
-from ..core.world import prey_name
 from ..core.wsa import Role
 from ..graph.convert import (
     IDENTITY,

@@ -29,7 +29,6 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
-import math
 import multiprocessing
 import os
 import signal
@@ -41,171 +40,30 @@ from pathlib import Path
 from types import FrameType
 from typing import Any
 
-import numpy as np
 from tqdm import tqdm
 
 from ..cli import EXIT_BAD_INPUT, PREY_MOTIONS
-from ..core.config import (
-    DIFF_DRIVE,
-    ConfigError,
-    Scenario,
-    default_scenario_path,
-    field_value,
-    load_with_overrides,
-)
+from ..core.config import ConfigError, default_scenario_path
 from ..core.engine import run
-from ..core.generate import random_scenario
-from ..core.geometry import in_obstacle
 from ..core.io import write_json
+from ..core.scenario import Scenario
 from ..core.strategy import STRATEGIES
-from ..core.trace import TraceLine
-from ..core.world import check_wall_capture
-from . import sensitivity
 from .cluster import CHUNK, ClusterBackend, WorkerCodeMismatch
-from .report import Page, write_doc, write_figures
+from .figures import write_figures
+from .outcomes import (
+    aggregate,
+    failure_kind,
+    wall_capture_iteration,
+)
+from .presets import (
+    PRESETS,
+    SetSpec,
+)
+from .report import write_doc
 from .runs import RunRow, write_runs
-from .sweep import Axis, Point, apply_point, grid, parse_sweep
+from .sweep import Point, parse_sweep
 
 EXIT_STOPPED = 1
-FAILURES = ("corner", "wall", "obstacle", "stalemate")
-"""The kinds of failure, in the order :func:`failure_kind` tries them."""
-
-
-@dataclass(frozen=True)
-class SetSpec:
-    """One set of runs: a scenario file over seeds, or random scenes (``config`` None)."""
-
-    name: str
-    config: str | None = None
-    seeds: int = 100
-    first_seed: int = 0
-    robots: int | tuple[int, int] = 4
-    obstacles: tuple[int, int] = (6, 12)
-    size: float = 20.0
-    obstacle_radius: tuple[float, float] = (0.5, 1.0)
-    prey_count: int = 1
-    prey: str | None = None
-    speed_ratio: float | None = None
-    max_iterations: int | None = None
-    drive: str | None = None
-    sweep: tuple[Axis, ...] = ()
-    strategies: tuple[str, ...] | None = None
-    """The strategies this set compares, of those asked for (``None``: all of them)."""
-
-    def describe(self) -> dict[str, Any]:
-        """The set as plain data, for the summary (a sweep's axes with the base value)."""
-        data = dataclasses.asdict(self)
-        if self.config is not None:
-            for key in ("robots", "obstacles", "size", "obstacle_radius", "prey_count"):
-                del data[key]
-        base = self.base()
-        data["sweep"] = [{"field": field, "values": list(values),
-                          "base": field_value(base, field)} for field, values in self.sweep]
-        return data
-
-    def base(self) -> Scenario:
-        """The set's scenario before a scene is drawn or a grid point applied."""
-        return load_with_overrides(self.config, max_iterations=self.max_iterations,
-                                   motion=self.prey, speed_ratio=self.speed_ratio,
-                                   drive=self.drive)
-
-    def runs(self) -> list[tuple[str, Scenario, int, Point]]:
-        """Every run of the set: ``(scenario label, scenario, seed, grid point)``.
-
-        Grid point by grid point, the same scenes and seeds; the scenes are drawn without
-        the point, so that every point sees the same scenes.
-        """
-        base = self.base()
-        seeds = range(self.first_seed, self.first_seed + self.seeds)
-        if self.config is not None:
-            scenes = [(Path(self.config).stem, base, seed) for seed in seeds]
-        else:
-            scenes = [(f"random-{seed}", random_scenario(seed, self.robots, self.obstacles,
-                                                         self.size, self.obstacle_radius,
-                                                         base, self.prey_count), seed)
-                      for seed in seeds]
-        if not self.sweep:
-            return [(label, scenario, seed, ()) for label, scenario, seed in scenes]
-        runs = []
-        for point in grid(self.sweep):
-            for label, scenario, seed in scenes:
-                swept, applied = apply_point(scenario, point, label)
-                runs.append((label, swept, seed, applied))
-        return runs
-
-
-DIFF_DRIVE_SETS = ("paper", "random-4", "random-6", "random-8", "paper-evasive-0.8",
-                   "paper-evasive-1", "random-evasive-0.8", "random-evasive-1")
-"""The results preset's sets also run with diff-drive robots (as ``<name>-diff``)."""
-
-
-FAST_PREY = ("evasive", "maxmin", "voronoi")
-"""The prey that flee, compared at :data:`FAST_RATIOS`."""
-FAST_RATIOS = (0.8, 1.0, 1.2)
-FAST_STRATEGIES = ("encircle", "voronoi", "pursuit", "paper")
-"""The strategies compared against the prey that flee."""
-DETERMINISTIC_SEEDS = 20
-"""Seeds of the paper scene against the maxmin and voronoi prey (see :func:`results_preset`)."""
-
-
-def results_preset() -> list[SetSpec]:
-    """The measurement of ``docs/results.md``: the paper's claims, baselines, beyond.
-
-    The sets of :data:`DIFF_DRIVE_SETS` are run again with ``robot.drive: diff_drive``.
-    Against the prey that flee (:data:`FAST_PREY` at :data:`FAST_RATIOS`), the strategies
-    :data:`FAST_STRATEGIES` on random scenes (200) and on the paper's scene. The maxmin and
-    voronoi prey draw no random numbers, nor do ``encircle``, ``voronoi`` and ``pursuit``:
-    on the one paper scene all their seeds are one run, so those sets have
-    :data:`DETERMINISTIC_SEEDS` seeds (``paper`` draws, and varies).
-    """
-    paper = str(default_scenario_path())
-    fast = FAST_STRATEGIES
-    holonomic = [
-        SetSpec("paper", paper, seeds=1000),
-        *(SetSpec(f"random-{n}", robots=n, seeds=200) for n in (4, 6, 8)),
-        *(SetSpec(f"paper-{prey}-{r:g}", paper, prey=prey, speed_ratio=r, strategies=fast,
-                  seeds=200 if prey == "evasive" else DETERMINISTIC_SEEDS)
-          for prey in FAST_PREY for r in FAST_RATIOS),
-        *(SetSpec(f"random-{prey}-{r:g}", robots=(4, 6), obstacles=(6, 10), seeds=200,
-                  prey=prey, speed_ratio=r, strategies=fast)
-          for prey in FAST_PREY for r in FAST_RATIOS),
-        SetSpec("random-6-2prey", robots=6, prey_count=2, seeds=200),
-    ]
-    return [*holonomic, *(dataclasses.replace(s, name=f"{s.name}-diff", drive=DIFF_DRIVE)
-                          for s in holonomic if s.name in DIFF_DRIVE_SETS)]
-
-
-def sensitivity_preset() -> list[SetSpec]:
-    """The measurement of ``docs/sensitivity.md`` (:mod:`wolfhunt_ros.study.sensitivity`).
-
-    On the paper's scene and on random scenes: the ``paper`` strategy at every point of
-    each study, and once ``no-antagonists``, unswept, which the antagonist's parameters
-    (λ, ψ, l1, l2) do not change, to compare against.
-    """
-    scenes: dict[str, dict[str, Any]] = {
-        "paper": {"config": str(default_scenario_path()), "seeds": sensitivity.SEEDS},
-        "random": {"robots": sensitivity.RANDOM_ROBOTS, "obstacles": sensitivity.RANDOM_OBSTACLES,
-                   "seeds": sensitivity.SEEDS},
-    }
-    return [
-        *(SetSpec(sensitivity.set_name(scene, sensitivity.BASELINE), strategies=(
-            sensitivity.BASELINE,), **kwargs) for scene, kwargs in scenes.items()),
-        *(SetSpec(sensitivity.set_name(scene, study.name), sweep=study.axes,
-                  strategies=(sensitivity.STRATEGY,), **kwargs)
-          for study in sensitivity.STUDIES for scene, kwargs in scenes.items()),
-    ]
-
-
-@dataclass(frozen=True)
-class Preset:
-    """A predefined experiment: its sets, and the page ``--doc`` writes of it."""
-
-    sets: Callable[[], list[SetSpec]]
-    page: Page
-
-
-PRESETS: dict[str, Preset] = {"results": Preset(results_preset, write_doc),
-                              "sensitivity": Preset(sensitivity_preset, sensitivity.write_page)}
 
 
 @dataclass(frozen=True)
@@ -220,25 +78,6 @@ class Job:
     point: Point = ()
 
 
-def failure_kind(target: tuple[float, float], scenario: Scenario) -> str:
-    """Where an uncaptured prey ended: one of :data:`FAILURES`.
-
-    ``corner``: within the capture radius of two walls; ``wall``: of one; ``obstacle``: an
-    obstacle's surface within a robot's diameter of it (no hunter fits between); otherwise
-    ``stalemate`` (in the open, and not encircled).
-    """
-    ws, radius = scenario.workspace, scenario.capture.radius
-    walls = sorted((target[0] - ws.x_min, ws.x_max - target[0], target[1] - ws.y_min,
-                    ws.y_max - target[1]))
-    if walls[1] < radius:
-        return "corner"
-    if walls[0] < radius:
-        return "wall"
-    grown = [dataclasses.replace(o, radius=o.radius + 2.0 * scenario.robot.radius)
-             for o in scenario.obstacles]
-    return "obstacle" if in_obstacle(target, grown) else "stalemate"
-
-
 def flush(target: tuple[float, float], scenario: Scenario) -> bool:
     """Whether the prey is within a robot's radius of a wall.
 
@@ -248,22 +87,6 @@ def flush(target: tuple[float, float], scenario: Scenario) -> bool:
     ws = scenario.workspace
     return min(target[0] - ws.x_min, ws.x_max - target[0], target[1] - ws.y_min,
                ws.y_max - target[1]) < scenario.robot.radius
-
-
-def wall_capture_iteration(trace: Sequence[TraceLine], scenario: Scenario) -> int | None:
-    """The first decision state at which the walls rule captures the prey (one prey).
-
-    :func:`~wolfhunt_ros.core.world.check_wall_capture` on each line of the trace. A run
-    that stopped at that state would be this run up to there (no strategy looks at the
-    capture rule), so this is the capture iteration under that rule, beside the paper's.
-    """
-    capture = scenario.capture
-    for line in trace:
-        positions = np.array([robot["position"] for robot in line["robots"].values()])
-        if check_wall_capture(tuple(line["target"]), positions, capture.radius,
-                              capture.min_hunters, scenario.workspace):
-            return int(line["iteration"])
-    return None
 
 
 def run_job(job: Job) -> RunRow:
@@ -373,72 +196,6 @@ def execute(sets: Sequence[tuple[SetSpec, list[Job]]], backend: Backend
         bar.close()
         signal.signal(signal.SIGTERM, previous)
     return rows, times, stopped
-
-
-def wilson(successes: int, n: int, z: float = 1.96) -> tuple[float, float]:
-    """95% Wilson score interval of a proportion ``successes / n``."""
-    p = successes / n
-    centre = (p + z * z / (2 * n)) / (1 + z * z / n)
-    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
-    # Rounding may put an end a hair past p (p = 0 or 1): keep p inside, in [0, 1].
-    return (max(0.0, min(p, centre - half)), min(1.0, max(p, centre + half)))
-
-
-def median_interval(values: Sequence[float]) -> tuple[float, float] | None:
-    """A distribution-free interval of at least 95% for the median of ``values``.
-
-    The order statistics ``x_(k)`` and ``x_(n+1-k)`` (1-based, ascending) with the largest
-    ``k`` such that ``2 P(B <= k - 1) <= 0.05``, ``B ~ Binomial(n, 1/2)``: the median lies
-    between them with probability ``1 - 2 P(B <= k - 1)``. ``None`` when even the extremes
-    cover less (``n < 6``).
-    """
-    n = len(values)
-    ordered = sorted(values)
-    k, term, below = 0, 1, 0  # term = C(n, k); below = sum of C(n, i) for i < k
-    while k < n and 40 * (below + term) <= 2 ** n:  # 2 (below + term) / 2^n <= 0.05
-        below += term
-        term = term * (n - k) // (k + 1)
-        k += 1
-    return (ordered[k - 1], ordered[n - k]) if k else None
-
-
-def aggregate(rows: Sequence[RunRow]) -> dict[str, Any]:
-    """The statistics of a group of runs.
-
-    ``failures`` counts the uncaptured runs by :func:`failure_kind`, ``flush_failures``
-    those whose prey ended flush on a wall (:func:`flush`); the ``wall_rule_*`` fields are
-    the capture under the walls rule (:func:`wall_capture_iteration`).
-    """
-    n = len(rows)
-    captured = [r for r in rows if r.captured]
-    iterations = np.array([r.capture_iteration for r in captured], dtype=float)
-    clearances = [r.min_obstacle_clearance for r in rows if r.min_obstacle_clearance is not None]
-    separations = [r.min_robot_separation for r in rows if r.min_robot_separation is not None]
-    low, high = wilson(len(captured), n)
-    median_ci = median_interval(iterations.tolist())
-    failed = [r for r in rows if r.failure is not None]
-    walled = [r.wall_capture_iteration for r in rows if r.wall_capture_iteration is not None]
-    wall_iterations = np.array(walled, dtype=float)
-    return {
-        "runs": n,
-        "captured": len(captured),
-        "capture_rate": len(captured) / n,
-        "capture_rate_ci95": [low, high],
-        "capture_iteration_median": float(np.median(iterations)) if captured else None,
-        "capture_iteration_median_ci95": list(median_ci) if median_ci else None,
-        "capture_iteration_p90": float(np.percentile(iterations, 90)) if captured else None,
-        "mean_iterations": float(np.mean([r.iterations for r in rows])),
-        "collisions": sum(r.collisions for r in rows),
-        "runs_with_collisions": sum(r.collisions > 0 for r in rows),
-        "min_obstacle_clearance": min(clearances) if clearances else None,
-        "min_robot_separation": min(separations) if separations else None,
-        "mean_path_length": float(np.mean([r.mean_path_length for r in rows])),
-        "failures": {kind: sum(r.failure == kind for r in failed) for kind in FAILURES},
-        "flush_failures": sum(bool(r.flush) for r in failed),
-        "wall_rule_captured": len(walled),
-        "wall_rule_rate_ci95": list(wilson(len(walled), n)),
-        "wall_rule_median": float(np.median(wall_iterations)) if walled else None,
-    }
 
 
 def swept_fields(specs: Sequence[SetSpec]) -> tuple[str, ...]:

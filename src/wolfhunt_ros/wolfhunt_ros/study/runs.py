@@ -1,6 +1,6 @@
 """The rows of ``runs.csv``: one typed :class:`RunRow` per run, written and read back.
 
-The statistics (:func:`~wolfhunt_ros.study.experiments.aggregate`, the pages of
+The statistics (:func:`~wolfhunt_ros.study.outcomes.aggregate`, the pages of
 :mod:`wolfhunt_ros.study.report` and :mod:`wolfhunt_ros.study.sensitivity`) take rows; text
 exists only in the file. :func:`write_runs` turns rows into cells (a float as its ``repr``,
 which reads back exactly; ``None`` as an empty cell) and :func:`read_runs` parses a file back
@@ -28,9 +28,9 @@ class RunRow:
     """One run: the columns of ``runs.csv`` (:data:`COLUMNS`), then its grid point.
 
     The summary's fields, with ``mean_path_length`` the mean over robots, then, with one
-    prey, :func:`~wolfhunt_ros.study.experiments.failure_kind` of an uncaptured run, whether the
+    prey, :func:`~wolfhunt_ros.study.outcomes.failure_kind` of an uncaptured run, whether the
     prey ended flush on a wall (:func:`~wolfhunt_ros.study.experiments.flush`) and
-    :func:`~wolfhunt_ros.study.experiments.wall_capture_iteration` (``None`` with several prey).
+    :func:`~wolfhunt_ros.study.outcomes.wall_capture_iteration` (``None`` with several prey).
     """
 
     set: str
@@ -62,6 +62,10 @@ class RunRow:
     :data:`COLUMNS`."""
 
 
+
+
+Rows = Sequence[RunRow]
+"""Runs as the statistics and the pages take them."""
 COLUMNS = tuple(f.name for f in dataclasses.fields(RunRow) if f.name != "point")
 """The CSV's first columns, the fields of :class:`RunRow` in order; a column per swept
 field follows."""

@@ -16,7 +16,8 @@ import itertools
 from collections.abc import Sequence
 from typing import Any
 
-from ..core.config import TUNABLE_FIELDS, ConfigError, Scenario, field_value, with_fields
+from ..core.config import TUNABLE_FIELDS, ConfigError, field_value, with_fields
+from ..core.scenario import Scenario
 
 OPTION = "--sweep"
 SYNTAX = "FIELD=START:STOP:COUNT or FIELD=V1,V2,..."

@@ -39,8 +39,8 @@ from ..core.config import ConfigError, scenario_from_text
 from ..core.coordinator import reported_packs
 from ..core.drive import drive_of, yaw
 from ..core.packs import Packs, Reported
+from ..core.prey import prey_name
 from ..core.trace import TraceLine, trace_line
-from ..core.world import prey_name
 from ..core.wsa import Behaviour, Decision, Role
 from ..graph.topics import (
     PREY_ODOM,

@@ -8,7 +8,7 @@ the docs pages hold them as printed, so the documentation cannot drift from the 
 
 from __future__ import annotations
 
-from ..core.config import PARAM_SECTIONS
+from ..core.scenario import PARAM_SECTIONS
 from ..core.schema import Param, params_of
 from ..graph.params import BrainParams
 from ..graph.topics import GRAPH_TOPICS, GraphTopic

@@ -45,10 +45,12 @@ from matplotlib.lines import Line2D  # noqa: E402
 from matplotlib.patches import Circle, Rectangle  # noqa: E402
 from matplotlib.quiver import Quiver  # noqa: E402
 
-from ..core.config import ConfigError, Scenario, load_scenario, scenario_from_text  # noqa: E402
+from ..core.config import ConfigError, load_scenario, scenario_from_text  # noqa: E402
 from ..core.io import read_jsonl  # noqa: E402
+from ..core.prey import prey_name  # noqa: E402
+from ..core.scenario import Scenario  # noqa: E402
 from ..core.trace import TraceLine  # noqa: E402
-from ..core.world import check_capture, prey_name  # noqa: E402
+from ..core.world import check_capture  # noqa: E402
 from ..graph.topics import SCENARIO  # noqa: E402
 from .bagfile import BagError, read_bag, trace_from_bag  # noqa: E402
 
