@@ -9,6 +9,12 @@ import numpy as np
 import pytest
 
 from wolfhunt_ros.core.apf import attractive_force, saturate
+from wolfhunt_ros.core.assignment import (
+    FULL_ASSIGNMENT_MAX,
+    attraction_travel,
+    bottleneck_assignment,
+    lead_target,
+)
 from wolfhunt_ros.core.config import (
     ConfigError,
     default_scenario_path,
@@ -16,16 +22,7 @@ from wolfhunt_ros.core.config import (
     scenario_from_dict,
     scenario_to_dict,
 )
-from wolfhunt_ros.core.encircle import (
-    CLOSE_STEP,
-    FULL_ASSIGNMENT_MAX,
-    RELEASE_EXTRA,
-    STALK_RADIUS,
-    RingPlanner,
-    attraction_travel,
-    bottleneck_assignment,
-    lead_target,
-)
+from wolfhunt_ros.core.encircle import CLOSE_STEP, RELEASE_EXTRA, STALK_RADIUS, RingPlanner
 from wolfhunt_ros.core.engine import run
 from wolfhunt_ros.core.generate import random_scenario
 from wolfhunt_ros.core.geometry import widest_gap

@@ -4,7 +4,14 @@ from __future__ import annotations
 
 import pytest
 
-from wolfhunt_ros.core.pacers import LockstepPacer, Outages, PacerPoll, RealtimePacer, TickSchedule
+from wolfhunt_ros.core.pacers import (
+    LockstepPacer,
+    Outages,
+    PacerPoll,
+    RealtimePacer,
+    TickSchedule,
+    make_pacer,
+)
 from wolfhunt_ros.core.wsa import Behaviour, Decision, Role
 
 NAMES = ("a", "b", "c")
@@ -206,3 +213,12 @@ def test_both_pacers_answer_the_worlds_questions(clock, make):
     assert p.begin(0, 0, decision=True) == NAMES
     assert p.barrier == (NAMES if lockstep else None)
     assert p.rejoined == []
+
+
+def test_make_pacer_gives_the_pacer_of_the_mode_with_its_timeouts(clock):
+    lockstep = make_pacer(True, NAMES, 0.05, 0.5, 3.0, 0.2, 0.1, clock)
+    assert isinstance(lockstep, LockstepPacer)
+    assert (lockstep.hunter_timeout, lockstep.resend_period) == (3.0, 0.2)
+    realtime = make_pacer(False, NAMES, 0.05, 0.5, 3.0, 0.2, 0.1, clock)
+    assert isinstance(realtime, RealtimePacer) and realtime.command_timeout == 0.1
+    assert realtime.ticks is not None and realtime.ticks.period == 0.05

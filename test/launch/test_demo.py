@@ -24,7 +24,8 @@ from wolfhunt_ros.core.strategy import STRATEGIES
 from wolfhunt_ros.graph.topics import STEP
 from wolfhunt_ros.launch import demo as launcher
 from wolfhunt_ros.launch.supervisor import PIDS_FILE, RECORDER
-from wolfhunt_ros.tools.bagfile import bag_counts, trace_from_bag
+from wolfhunt_ros.tools.bagfile import bag_counts
+from wolfhunt_ros.tools.bagtrace import trace_from_bag
 
 REPO = Path(__file__).resolve().parents[2]
 DEMO = REPO / "scripts" / "run_demo.sh"

@@ -44,6 +44,7 @@ LAYERS = [
     "pacing",
     "pacers",
     "voronoi",
+    "assignment",
     "encircle",
     "prey",
     "world",
@@ -262,3 +263,13 @@ def test_the_room_rules_see_relative_and_absolute_imports(tmp_path):
     assert package_imports(ROOT / "graph" / "markers.py")[0] >= {"graph.convert", "core.wsa"}
     assert "graph.topics" in package_imports(ROOT / "nodes" / "world.py")[0]
     assert "rclpy" in package_imports(ROOT / "nodes" / "world.py")[1]
+
+
+MAX_LINES = 500
+"""The longest a module of the package may be: one job each."""
+
+
+@pytest.mark.parametrize("path", sorted(ROOT.rglob("*.py")), ids=lambda p: module_name(p))
+def test_no_module_is_over_500_lines(path):
+    lines = len(path.read_text(encoding="utf-8").splitlines())
+    assert lines <= MAX_LINES, f"{module_name(path)}: {lines} lines; split it by its jobs"

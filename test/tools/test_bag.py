@@ -21,8 +21,8 @@ from wolfhunt_ros.tools.bagfile import (
     raw_messages,
     read_bag,
     summarise_bag,
-    trace_from_bag,
 )
+from wolfhunt_ros.tools.bagtrace import trace_from_bag
 from wolfhunt_ros.tools.record import qos_offer
 
 STEP = "wolfhunt_msgs/msg/Step"

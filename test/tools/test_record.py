@@ -36,8 +36,8 @@ from wolfhunt_ros.tools.bagfile import (
     bag_counts,
     open_bag,
     read_bag,
-    trace_from_bag,
 )
+from wolfhunt_ros.tools.bagtrace import trace_from_bag
 from wolfhunt_ros.tools.plot import scenario_of_bag
 from wolfhunt_ros.tools.record import RecorderNode, _record
 

@@ -19,8 +19,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .apf import apf_field, apf_velocity, attractive_force
+from .assignment import lead_target
 from .drive import drive_of
-from .encircle import lead_target
 from .geometry import obstacle_array
 from .rng import DecisionStream
 from .scenario import Scenario

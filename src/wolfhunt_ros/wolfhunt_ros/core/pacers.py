@@ -332,6 +332,15 @@ Pacer = LockstepPacer | RealtimePacer
 """The world's pacer of either mode."""
 
 
+def make_pacer(lockstep: bool, names: Sequence[str], control_period: float,
+               decision_period: float, hunter_timeout: float, resend_period: float,
+               command_timeout: float, clock: Clock) -> Pacer:
+    """The world's pacer of its mode, with its timeouts."""
+    if lockstep:
+        return LockstepPacer(names, hunter_timeout, resend_period, clock)
+    return RealtimePacer(names, control_period, decision_period, command_timeout, clock)
+
+
 class Outages:
     """The world's record of when each node (a hunter, the coordinator) was missing.
 

@@ -36,8 +36,9 @@ from std_msgs.msg import Header
 
 from wolfhunt_msgs.msg import HunterDecision, HuntStatus, RoleArray, RoleAssignment, Step
 
-from ..core.packs import PackRoles, Reported
+from ..core.packs import PackRoles, Packs, Reported
 from ..core.types import Array, Point, Ring, Slot
+from ..core.world import CaptureResult, World
 from ..core.wsa import Behaviour, Decision, Role, RoleState, behaviour_of, fitness
 
 FRAME = "map"
@@ -225,6 +226,34 @@ def decision_from_msg(msg: HunterDecision) -> Reported:
     """What a hunter reports: its prey and its decision."""
     return msg.prey, Decision(Role(msg.role), Behaviour(msg.behaviour),
                               (msg.virtual_target.x, msg.virtual_target.y))
+
+
+def status_to_msg(world: World, capture: CaptureResult | None, packs: Packs | None,
+                  finished: bool, control_period: float) -> HuntStatus:
+    """The hunt's status: running, captured or at its limit, and each prey's capture.
+
+    ``capture`` is the first hunted pack's at the last decision, ``packs`` its packs;
+    ``finished`` whether the hunt is over. The top-level capture fields describe the last
+    capture, once every prey is caught (with one prey: the capture).
+    """
+    captured = all(caught is not None for caught in world.caught)
+    if captured:
+        state = HuntStatus.CAPTURED
+    elif finished:
+        state = HuntStatus.ITERATION_LIMIT
+    else:
+        state = HuntStatus.RUNNING
+    last = max(range(len(world.targets)), key=lambda k: (world.caught[k] or 0, k))
+    return HuntStatus(
+        header=header_to_msg(world.step, control_period), state=state,
+        iteration=world.iteration, step=world.step, captured=captured,
+        capture_iteration=world.caught[last] if captured else -1,
+        capture_position=point_to_msg(world.targets[last] if captured else (0.0, 0.0)),
+        leader=packs.first.leader if packs else "",
+        encircling=list(capture.encircling) if capture else [],
+        best_cost=world.best_cost(),
+        prey_capture_iteration=[-1 if c is None else c for c in world.caught],
+        prey_positions=[point_to_msg(t) for t in world.targets])
 
 
 def hunted_from_msg(status: HuntStatus) -> list[bool]:

@@ -9,7 +9,8 @@ and holds the node's current values as one object (:attr:`NodeParameters.value`)
 on each accepted change: the one path by which a run-time change reaches the node.
 
 Every node shares :class:`CommonParams`; the hunters and the coordinator also
-:class:`BrainParams`. The world's and the hunter's own are beside their nodes.
+:class:`BrainParams` (the coordinator's are just these); the world has
+:class:`WorldParams`, a hunter :class:`HunterParams`.
 """
 
 from __future__ import annotations
@@ -118,6 +119,54 @@ class BrainParams(CommonParams):
             raise ParameterError(f"target_pose_topic: {self.target_pose_topic!r} has no "
                                  f"{{prey}} for the prey's name, and the config has "
                                  f"{prey_count} prey; e.g. /{{prey}}/pose")
+
+
+@dataclass(frozen=True)
+class WorldParams(CommonParams):
+    """The world's parameters: its timing, its prey, where its results go."""
+
+    mode: str = param(DEFAULT_MODE, description="Timing: lockstep (wait for every hunter each "
+                      "step) or realtime (fixed control rate).", choices=MODES)
+    prey: str = param("scenario", description="The prey's motion: the scenario's "
+                      "prey.motion (the paper's random walk, evasive, or maxmin or voronoi at "
+                      "the control rate), or teleop (it obeys a Twist on /target/cmd_vel; a "
+                      "config of one prey only).", choices=("scenario", "teleop"))
+    summary_path: str = param("", description="Where to write the run's summary (JSON); "
+                              "empty: nowhere.")
+    trace_path: str = param("", description="Where to write the run's trace (JSON Lines, a "
+                            "line per iteration as it happens, in <path>.partial until the run "
+                            "ends); empty: nowhere.")
+    start_timeout: float = param(30.0, description="Seconds to wait for every hunter and the "
+                                 "coordinator to appear before the first step; then the hunt "
+                                 "starts with those present.", bound=Bound(0.0, 3600.0))
+    hunter_timeout: float = param(5.0, description="Lockstep: seconds without an answer to a "
+                                  "step after which a hunter is marked inactive and its robot "
+                                  "stops.", bound=Bound(0.01, 3600.0), read_only=False)
+    resend_period: float = param(0.5, description="Lockstep: seconds between re-sends of a "
+                                 "step that is still missing answers.",
+                                 bound=Bound(0.01, 60.0), read_only=False)
+    command_timeout: float = param(0.25, description="Realtime: age in seconds after which a "
+                                   "cmd_vel is stale and the robot (or a teleoperated prey) "
+                                   "stops.", bound=Bound(0.001, 60.0), read_only=False)
+    trail_length: int = param(500, description="Positions kept in each marker trail.",
+                              bound=Bound(1, 100_000))
+    wait_for_recorder: str = param("", description="Bag folder of a recorder to wait for "
+                                   "before the first step: the hunt starts once a recorder "
+                                   "announces this folder on /wolfhunt/recorder/ready, i.e. "
+                                   "that it hears every topic (empty: no wait; the "
+                                   "start_timeout still applies).")
+
+
+@dataclass(frozen=True)
+class HunterParams(BrainParams):
+    """A hunter's parameters: the brains', its robot and its wait for the roles."""
+
+    robot: str = param("", description="This robot's name in the config; empty: the node's "
+                       "namespace.")
+    roles_timeout: float = param(2.0, description="Lockstep: seconds a decision waits for "
+                                 "the coordinator's roles of the iteration before it goes on "
+                                 "with the last roles it has (or holds its position if it "
+                                 "never had any).", bound=Bound(0.0, 3600.0), read_only=False)
 
 
 def descriptor(spec: Param) -> ParameterDescriptor:

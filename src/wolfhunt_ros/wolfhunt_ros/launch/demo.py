@@ -58,7 +58,8 @@ from ..core.config import (
 from ..core.io import read_jsonl
 from ..core.scenario import Scenario
 from ..graph.topics import TARGET_CMD_VEL, brain_params, graph_topics, hunter_remaps
-from ..tools.bagfile import BagError, counts_in, opened_bag, trace_in
+from ..tools.bagfile import BagError, counts_in, opened_bag
+from ..tools.bagtrace import trace_in
 from ..tools.view import SERVING
 from .picture import Picture
 from .processes import POLL_SEC, may_fork

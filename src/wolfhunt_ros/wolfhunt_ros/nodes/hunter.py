@@ -34,7 +34,6 @@ from __future__ import annotations
 import sys
 import time
 from collections.abc import Sequence
-from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -48,26 +47,13 @@ from ..core.hunter import HunterBrain
 from ..core.pacing import DecisionClock, LockstepRoles, OwnRoles, StepInbox, StepInput
 from ..core.packs import PackRoles
 from ..core.prey import prey_name
-from ..core.schema import Bound, param
 from ..core.types import Point
 from ..core.wsa import Decision
 from ..graph.convert import decision_to_msg, pack_roles_from_msg, sim_time_to_msg, twist_to_msg
-from ..graph.params import BrainParams, NodeParameters, ParameterError
+from ..graph.params import HunterParams, NodeParameters, ParameterError
 from ..graph.support import InputGuard, run_node, subscribe_poses, topic_qos
 from ..graph.topics import ROBOT_CMD_VEL, ROBOT_DECISION, ROLES, STATUS, STEP
 from ..graph.validate import roles_problem, step_problem
-
-
-@dataclass(frozen=True)
-class HunterParams(BrainParams):
-    """A hunter's parameters: the brains', its robot and its wait for the roles."""
-
-    robot: str = param("", description="This robot's name in the config; empty: the node's "
-                       "namespace.")
-    roles_timeout: float = param(2.0, description="Lockstep: seconds a decision waits for "
-                                 "the coordinator's roles of the iteration before it goes on "
-                                 "with the last roles it has (or holds its position if it "
-                                 "never had any).", bound=Bound(0.0, 3600.0), read_only=False)
 
 
 class HunterNode(Node):

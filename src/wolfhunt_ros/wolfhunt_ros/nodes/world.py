@@ -50,7 +50,6 @@ import sys
 import threading
 import time
 from collections import deque
-from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -69,28 +68,26 @@ from ..core.coordinator import reported_packs
 from ..core.drive import drive_of
 from ..core.engine import Hunt
 from ..core.io import JsonlStream, write_json
-from ..core.pacers import LockstepPacer, Outages, Pacer, RealtimePacer
+from ..core.pacers import Outages, make_pacer
 from ..core.packs import Reported
 from ..core.prey import prey_name
-from ..core.schema import Bound, param
 from ..core.trace import TraceLine
 from ..core.types import Point, Ring
 from ..core.wsa import Role
 from ..graph.convert import (
     IDENTITY,
     decision_from_msg,
-    header_to_msg,
     odometry_to_cdr,
     pack_roles_from_msg,
-    point_to_msg,
     pose_to_msg,
     sim_time_ns,
     sim_time_to_msg,
+    status_to_msg,
     step_to_msg,
     twist_from_msg,
 )
 from ..graph.markers import scene_markers
-from ..graph.params import DEFAULT_MODE, MODES, CommonParams, NodeParameters, ParameterError
+from ..graph.params import NodeParameters, ParameterError, WorldParams
 from ..graph.support import InputGuard, run_node, topic_qos
 from ..graph.topics import (
     CLOCK,
@@ -109,52 +106,6 @@ from ..graph.topics import (
     TARGET_CMD_VEL,
 )
 from ..graph.validate import decision_problem, roles_problem, twist_problem
-
-
-@dataclass(frozen=True)
-class WorldParams(CommonParams):
-    """The world's parameters: its timing, its prey, where its results go."""
-
-    mode: str = param(DEFAULT_MODE, description="Timing: lockstep (wait for every hunter each "
-                      "step) or realtime (fixed control rate).", choices=MODES)
-    prey: str = param("scenario", description="The prey's motion: the scenario's "
-                      "prey.motion (the paper's random walk, evasive, or maxmin or voronoi at "
-                      "the control rate), or teleop (it obeys a Twist on /target/cmd_vel; a "
-                      "config of one prey only).", choices=("scenario", "teleop"))
-    summary_path: str = param("", description="Where to write the run's summary (JSON); "
-                              "empty: nowhere.")
-    trace_path: str = param("", description="Where to write the run's trace (JSON Lines, a "
-                            "line per iteration as it happens, in <path>.partial until the run "
-                            "ends); empty: nowhere.")
-    start_timeout: float = param(30.0, description="Seconds to wait for every hunter and the "
-                                 "coordinator to appear before the first step; then the hunt "
-                                 "starts with those present.", bound=Bound(0.0, 3600.0))
-    hunter_timeout: float = param(5.0, description="Lockstep: seconds without an answer to a "
-                                  "step after which a hunter is marked inactive and its robot "
-                                  "stops.", bound=Bound(0.01, 3600.0), read_only=False)
-    resend_period: float = param(0.5, description="Lockstep: seconds between re-sends of a "
-                                 "step that is still missing answers.",
-                                 bound=Bound(0.01, 60.0), read_only=False)
-    command_timeout: float = param(0.25, description="Realtime: age in seconds after which a "
-                                   "cmd_vel is stale and the robot (or a teleoperated prey) "
-                                   "stops.", bound=Bound(0.001, 60.0), read_only=False)
-    trail_length: int = param(500, description="Positions kept in each marker trail.",
-                              bound=Bound(1, 100_000))
-    wait_for_recorder: str = param("", description="Bag folder of a recorder to wait for "
-                                   "before the first step: the hunt starts once a recorder "
-                                   "announces this folder on /wolfhunt/recorder/ready, i.e. "
-                                   "that it hears every topic (empty: no wait; the "
-                                   "start_timeout still applies).")
-
-
-def make_pacer(params: WorldParams, names: tuple[str, ...], control_period: float,
-               decision_period: float) -> Pacer:
-    """The pacer of the world's mode, with its timeouts."""
-    if params.lockstep:
-        return LockstepPacer(names, params.hunter_timeout, params.resend_period,
-                             time.monotonic)
-    return RealtimePacer(names, control_period, decision_period, params.command_timeout,
-                         time.monotonic)
 
 
 class WorldNode(Node):
@@ -177,8 +128,9 @@ class WorldNode(Node):
         self.hunt = Hunt(self.scenario, self.scenario.seed, self._write_trace, self.teleop)
         self.guard = InputGuard(self)
         names = self.scenario.robot_names
-        self.pacer = make_pacer(params, names, self.scenario.control_period,
-                                self.scenario.timing.decision_period)
+        self.pacer = make_pacer(params.lockstep, names, self.scenario.control_period,
+                                self.scenario.timing.decision_period, params.hunter_timeout,
+                                params.resend_period, params.command_timeout, time.monotonic)
         self.target_cmd: tuple[float, float, float] | None = None
         self.velocities = np.zeros((len(names), 2))  # the commands of the last step
         # The coordinator's newest rings (per prey) and their iteration, for the markers.
@@ -464,27 +416,9 @@ class WorldNode(Node):
         return all(caught is not None for caught in self.hunt.world.caught)
 
     def _publish_status(self) -> None:
-        world, capture = self.hunt.world, self.hunt.capture
-        captured = self._captured()
-        if captured:
-            state = HuntStatus.CAPTURED
-        elif self.finished:
-            state = HuntStatus.ITERATION_LIMIT
-        else:
-            state = HuntStatus.RUNNING
-        packs = self.hunt.packs
-        # The last capture, once every prey is caught (with one prey: the capture).
-        last = max(range(len(self.prey)), key=lambda k: (world.caught[k] or 0, k))
-        self.status_pub.publish(HuntStatus(
-            header=header_to_msg(world.step, self.scenario.control_period), state=state,
-            iteration=world.iteration, step=world.step, captured=captured,
-            capture_iteration=world.caught[last] if captured else -1,
-            capture_position=point_to_msg(world.targets[last] if captured else (0.0, 0.0)),
-            leader=packs.first.leader if packs else "",
-            encircling=list(capture.encircling) if capture else [],
-            best_cost=world.best_cost(),
-            prey_capture_iteration=[-1 if c is None else c for c in world.caught],
-            prey_positions=[point_to_msg(t) for t in world.targets]))
+        self.status_pub.publish(status_to_msg(self.hunt.world, self.hunt.capture,
+                                              self.hunt.packs, self.finished,
+                                              self.scenario.control_period))
 
     def _publish_markers(self) -> None:
         """The scene's markers, while anyone subscribes (volatile: no one else could get them)."""

@@ -10,10 +10,8 @@ from __future__ import annotations
 
 from ..core.scenario import PARAM_SECTIONS
 from ..core.schema import Param, params_of
-from ..graph.params import BrainParams
+from ..graph.params import BrainParams, HunterParams, WorldParams
 from ..graph.topics import GRAPH_TOPICS, GraphTopic
-from ..nodes.hunter import HunterParams
-from ..nodes.world import WorldParams
 
 
 def scenario_table() -> str:

@@ -52,7 +52,8 @@ from ..core.scenario import Scenario  # noqa: E402
 from ..core.trace import TraceLine  # noqa: E402
 from ..core.world import check_capture  # noqa: E402
 from ..graph.topics import SCENARIO  # noqa: E402
-from .bagfile import BagError, read_bag, trace_from_bag  # noqa: E402
+from .bagfile import BagError, read_bag  # noqa: E402
+from .bagtrace import trace_from_bag  # noqa: E402
 
 #: Every figure is drawn at this size and resolution: 960 x 720 pixels.
 FIGSIZE = (9.6, 7.2)
