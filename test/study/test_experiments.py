@@ -363,10 +363,12 @@ def test_failure_kinds_flush_and_the_walls_rule_by_hand():
                                                                              scenario)
     # A prey flush on the west wall, robots north and south of it along the wall and one
     # east: the walls rule holds at the second line, the paper's never.
-    lines = [{"iteration": 0, "target": [0.0, 10.0],
-              "robots": {"a": {"position": [3.0, 13.0]}, "b": {"position": [3.0, 7.0]},
-                         "c": {"position": [5.0, 10.0]}}},
-             {"iteration": 1, "target": [0.0, 10.0],
-              "robots": {"a": {"position": [0.2, 11.0]}, "b": {"position": [0.2, 9.0]},
-                         "c": {"position": [1.5, 10.0]}}}]
+    def at(x: float, y: float) -> dict[str, object]:
+        return {"position": [x, y], "role": "follower", "behaviour": "preying",
+                "virtual_target": [x, y]}
+
+    lines = [{"iteration": 0, "target": [0.0, 10.0], "leader": "c",
+              "robots": {"a": at(3.0, 13.0), "b": at(3.0, 7.0), "c": at(5.0, 10.0)}},
+             {"iteration": 1, "target": [0.0, 10.0], "leader": "c",
+              "robots": {"a": at(0.2, 11.0), "b": at(0.2, 9.0), "c": at(1.5, 10.0)}}]
     assert outcomes.wall_capture_iteration(lines, scenario) == 1

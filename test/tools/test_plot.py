@@ -114,7 +114,8 @@ def test_a_missing_input_is_refused(tmp_path, capsys):
 
 @pytest.mark.parametrize(("text", "words"), [
     ("", "has no line"),
-    ('{"iteration": 0}\n', "is not a trace of this scenario (KeyError"),
+    ('{"iteration": 0}\n', "is not a trace of this scenario (ValueError: a trace line has "
+                            "no 'robots')"),
     ("[1, 2]\n", "is not a trace of this scenario"),
 ])
 def test_what_is_not_a_trace_is_refused(tmp_path, capsys, text, words):

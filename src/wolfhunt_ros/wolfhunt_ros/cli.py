@@ -13,6 +13,7 @@ import textwrap
 from .core.scenario import PreyParams
 from .core.schema import params_of
 from .core.strategy import DEFAULT_STRATEGY, STRATEGIES
+from .core.summary import Summary
 
 #: A run that did not complete: a bag or results found incomplete.
 EXIT_INCOMPLETE = 1
@@ -58,11 +59,11 @@ def _number(value: object) -> str:
     return f"{value:.3f}" if isinstance(value, float) else "n/a"
 
 
-def result_line(summary: dict[str, object]) -> str:
+def result_line(summary: Summary) -> str:
     """The one-line result printed at the end of a run."""
     if summary["captured"]:
         pos = summary["capture_position"]
-        assert isinstance(pos, list)
+        assert pos is not None
         outcome = (f"captured at iteration {summary['capture_iteration']} at "
                    f"({pos[0]:.4f}, {pos[1]:.4f})")
     else:

@@ -36,7 +36,7 @@ from .hunter import HunterBrain, command_velocity
 from .packs import Packs
 from .scenario import Scenario
 from .strategy import STRATEGIES
-from .summary import RunResult, summarize
+from .summary import RunResult, Summary, summarize
 from .trace import TraceLine, trace_line
 from .types import Array
 from .world import CaptureResult, World
@@ -109,7 +109,7 @@ class Hunt:
             world.end_iteration(random_prey=not self.teleop)
 
     def summary(self, complete: bool = True,
-                outages: Sequence[dict[str, Any]] = ()) -> dict[str, Any]:
+                outages: Sequence[dict[str, Any]] = ()) -> Summary:
         """The run's summary (:func:`~wolfhunt_ros.core.summary.summarize`) as it stands."""
         return summarize(self.world, self.seed, self.capture or self.world.capture(),
                          complete, outages)

@@ -14,22 +14,50 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, NotRequired, TypedDict
 
 from .trace import TraceLine, xy
 from .world import CaptureResult, World
+
+
+class PreySummary(TypedDict):
+    """One prey's capture, in a summary of several prey."""
+
+    captured: bool
+    capture_iteration: int | None
+    capture_position: list[float] | None
+    encircling: list[str]
+
+
+class Summary(TypedDict):
+    """A run's summary, the format of ``wolfhunt-sim --summary`` (the module's fields)."""
+
+    captured: bool
+    capture_iteration: int | None
+    capture_position: list[float] | None
+    iterations: int
+    encircling: list[str]
+    min_obstacle_clearance: float | None
+    min_robot_separation: float | None
+    collisions: int
+    path_length: dict[str, float]
+    seed: int
+    complete: bool
+    outages: list[dict[str, Any]]
+    prey: NotRequired[list[PreySummary]]
+    """With several prey only: each one's capture."""
 
 
 @dataclass
 class RunResult:
     """A finished run: its summary and its trace."""
 
-    summary: dict[str, Any]
+    summary: Summary
     trace: list[TraceLine]
 
 
 def summarize(world: World, seed: int, capture: CaptureResult, complete: bool = True,
-              outages: Sequence[dict[str, Any]] = ()) -> dict[str, Any]:
+              outages: Sequence[dict[str, Any]] = ()) -> Summary:
     """The run's summary, in the format of ``wolfhunt-sim --summary``.
 
     ``complete`` is false for a run that was stopped before capture or its iteration
@@ -43,7 +71,7 @@ def summarize(world: World, seed: int, capture: CaptureResult, complete: bool = 
     def finite(value: float) -> float | None:
         return value if math.isfinite(value) else None
 
-    summary: dict[str, Any] = {
+    summary: Summary = {
         "captured": capture.captured,
         "capture_iteration": world.iteration if capture.captured else None,
         "capture_position": xy(world.target) if capture.captured else None,
@@ -58,14 +86,16 @@ def summarize(world: World, seed: int, capture: CaptureResult, complete: bool = 
         "outages": [dict(o) for o in outages],
     }
     if len(world.targets) > 1:
-        prey = [{"captured": caught is not None, "capture_iteration": caught,
-                 "capture_position": xy(world.targets[k]) if caught is not None else None,
-                 "encircling": list(world.encircling[k])}
-                for k, caught in enumerate(world.caught)]
+        prey: list[PreySummary] = [
+            {"captured": caught is not None, "capture_iteration": caught,
+             "capture_position": xy(world.targets[k]) if caught is not None else None,
+             "encircling": list(world.encircling[k])}
+            for k, caught in enumerate(world.caught)]
         done = all(caught is not None for caught in world.caught)
         last = max(range(len(prey)), key=lambda k: (world.caught[k] or 0, k))
-        summary.update(captured=done,
-                       capture_iteration=prey[last]["capture_iteration"] if done else None,
-                       capture_position=prey[last]["capture_position"] if done else None,
-                       encircling=prey[last]["encircling"] if done else [], prey=prey)
+        summary["captured"] = done
+        summary["capture_iteration"] = prey[last]["capture_iteration"] if done else None
+        summary["capture_position"] = prey[last]["capture_position"] if done else None
+        summary["encircling"] = prey[last]["encircling"] if done else []
+        summary["prey"] = prey
     return summary

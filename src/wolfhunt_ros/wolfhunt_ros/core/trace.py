@@ -9,19 +9,29 @@ and, per robot, its ``position``, ``role``, ``behaviour`` and ``virtual_target``
 With one prey it is as it always was.
 
 The headless loop (:mod:`~wolfhunt_ros.core.engine`), the world node and a bag's replay
-write their lines with :func:`trace_line`. No equation of the paper lives here.
+write their lines with :func:`trace_line`. A line is a :data:`TraceLine`, the JSON object
+the file holds; readers take it as a typed :class:`TraceRecord` (:func:`read_trace`), which
+always has every prey's position and capture, whatever the number of prey, so that no
+reader looks up a line's keys or tells one prey from several. No equation of the paper
+lives here.
 """
 
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
 from typing import Any
 
+import numpy as np
+
 from .packs import Packs
+from .scenario import Scenario
 from .types import Array, Point
+from .world import check_capture
 from .wsa import Decision
 
 TraceLine = dict[str, Any]
+"""A trace line as the file holds it (JSON): the fields of the module's documentation."""
 
 
 def xy(point: Sequence[float]) -> list[float]:
@@ -59,3 +69,90 @@ def trace_line(iteration: int, targets: Sequence[Point], caught: Sequence[int | 
         for name, robot in robots.items():
             robot["prey"] = packs.prey_of[name]
     return line
+
+
+@dataclass(frozen=True)
+class RobotRecord:
+    """One robot in a trace line: where it was, its role, and the decision it took."""
+
+    position: Point
+    role: str
+    behaviour: str
+    virtual_target: Point
+    prey: int = 0
+    """The index of its pack's prey (0 with one prey)."""
+    heading: float | None = None
+    """Its heading (radians) under diff_drive; ``None`` for a holonomic robot."""
+
+
+@dataclass(frozen=True)
+class TraceRecord:
+    """A trace line, typed: the state at the start of an iteration and its decisions."""
+
+    iteration: int
+    targets: tuple[Point, ...]
+    """Every prey's position, in prey order (one with one prey)."""
+    caught: tuple[int | None, ...]
+    """Per prey, the iteration it was caught at by this line (``None``: still hunted)."""
+    leader: str
+    """The first pack's leader."""
+    robots: Mapping[str, RobotRecord]
+    """Every robot, in the scenario's order."""
+
+    @property
+    def target(self) -> Point:
+        """The first prey's position (the only one with one prey)."""
+        return self.targets[0]
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        """The robots' names, in order."""
+        return tuple(self.robots)
+
+    def positions(self) -> Array:
+        """The robots' positions, one row each."""
+        return np.array([r.position for r in self.robots.values()], dtype=np.float64)
+
+    @classmethod
+    def from_line(cls, line: TraceLine, caught: Sequence[int | None] | None = None
+                  ) -> TraceRecord:
+        """The record of one line; a one-prey line's ``caught`` is ``caught`` (default hunted).
+
+        :raises ValueError: the line lacks a field (which one is said).
+        """
+        try:
+            several = "targets" in line
+            robots = {name: RobotRecord(
+                position=_point(r["position"]), role=str(r["role"]),
+                behaviour=str(r["behaviour"]), virtual_target=_point(r["virtual_target"]),
+                prey=int(r["prey"]) if several else 0,
+                heading=float(r["heading"]) if "heading" in r else None)
+                for name, r in line["robots"].items()}
+            targets = tuple(_point(t) for t in line["targets"]) if several \
+                else (_point(line["target"]),)
+            kept = tuple(line["caught"]) if several else tuple(caught or (None,))
+            return cls(int(line["iteration"]), targets, kept, str(line["leader"]), robots)
+        except KeyError as exc:
+            raise ValueError(f"a trace line has no {exc.args[0]!r}") from None
+
+
+def _point(value: Sequence[float]) -> Point:
+    return (float(value[0]), float(value[1]))
+
+
+def read_trace(lines: Sequence[TraceLine], scenario: Scenario) -> list[TraceRecord]:
+    """Every line of a trace as a :class:`TraceRecord`.
+
+    With several prey each line says which were caught; a one-prey trace does not (its
+    format is the paper's), so its capture is judged on its last line with the scenario's
+    rule: the hunt ends at the decision state where the prey is encircled.
+    """
+    records = [TraceRecord.from_line(line) for line in lines]
+    if records and len(records[0].targets) == 1:
+        last = records[-1]
+        capture = check_capture(last.target, last.names, last.positions(),
+                                scenario.capture.radius, scenario.capture.min_hunters)
+        if capture.captured:
+            records[-1] = TraceRecord(last.iteration, last.targets, (last.iteration,),
+                                      last.leader, last.robots)
+    return records

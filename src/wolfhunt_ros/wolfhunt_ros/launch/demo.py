@@ -57,6 +57,7 @@ from ..core.config import (
 )
 from ..core.io import read_jsonl
 from ..core.scenario import Scenario
+from ..core.summary import Summary
 from ..graph.topics import TARGET_CMD_VEL, brain_params, graph_topics, hunter_remaps
 from ..tools.bagfile import BagError, counts_in, opened_bag
 from ..tools.bagtrace import trace_in
@@ -188,7 +189,7 @@ def _run(args: argparse.Namespace, scenario: Scenario, out: Path, supervisor: Su
     print(f"run_demo: {len(supervisor.procs)} processes, {elapsed:.1f} s wall, {cpu:.1f} s CPU "
           f"({100 * cpu / max(elapsed, 1e-9):.0f}% of one core)")
     if args.no_world:
-        _report_outages({}, policy)
+        _report_outages([], policy)
         if not args.no_record and not _report_bag(out / "bag", None):
             outcome = EXIT_INCOMPLETE
     else:
@@ -231,12 +232,12 @@ def _report_hunt(args: argparse.Namespace, out: Path, policy: ExitPolicy,
     """
     summary_path = out / "summary.json"
     if summary_path.is_file():
-        summary = json.loads(summary_path.read_text(encoding="utf-8"))
+        summary: Summary = json.loads(summary_path.read_text(encoding="utf-8"))
         if not summary.get("complete", False):
             outcome = EXIT_INCOMPLETE
             print("run_demo: the run was stopped early: summary.json is marked incomplete")
         print(f"run_demo: {result_line(summary)}")
-        _report_outages(summary, policy)
+        _report_outages(summary["outages"], policy)
     else:
         outcome = EXIT_INCOMPLETE
         print(f"run_demo: no summary was written; see {out / 'logs'}", file=sys.stderr)
@@ -362,14 +363,14 @@ def _supervise(supervisor: Supervisor, args: argparse.Namespace, scenario: Scena
     return outcome, killed
 
 
-def _report_outages(summary: dict[str, Any], policy: ExitPolicy) -> None:
+def _report_outages(outages: list[dict[str, Any]], policy: ExitPolicy) -> None:
     """The nodes that ended before the hunt, and the iterations the hunt went without them."""
     for event in policy.exits:
         back = (f"respawned after {event.respawned_after_sec:.1f} s"
                 if event.respawned_after_sec is not None else "not restarted")
         print(f"run_demo: {event.label}: ended after {event.after_sec:.1f} s "
               f"({event.describe()}), {back}")
-    for outage in summary.get("outages", []):
+    for outage in outages:
         if outage["to_iteration"] is None:
             print(f"run_demo: {outage['node']} missed the hunt from iteration "
                   f"{outage['from_iteration']} to its end ({outage['iterations']} iterations)")

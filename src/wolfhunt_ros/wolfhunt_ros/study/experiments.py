@@ -48,6 +48,7 @@ from ..core.engine import run
 from ..core.io import write_json
 from ..core.scenario import Scenario
 from ..core.strategy import STRATEGIES
+from ..core.trace import TraceRecord
 from .cluster import CHUNK, ClusterBackend, WorkerCodeMismatch
 from .figures import write_figures
 from .outcomes import (
@@ -95,8 +96,9 @@ def run_job(job: Job) -> RunRow:
     result = run(scenario, job.seed)
     summary = result.summary
     one_prey = len(scenario.target.starts) == 1
-    end = tuple(result.trace[-1]["target"])
-    position = summary["capture_position"] or [None, None]
+    end = TraceRecord.from_line(result.trace[-1]).target
+    captured_at = summary["capture_position"]
+    position: list[float | None] = [None, None] if captured_at is None else list(captured_at)
     paths = list(summary["path_length"].values())
     prey_captured = (sum(p["captured"] for p in summary["prey"]) if "prey" in summary
                      else int(summary["captured"]))

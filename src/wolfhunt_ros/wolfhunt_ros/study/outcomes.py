@@ -17,7 +17,7 @@ import numpy as np
 
 from ..core.geometry import in_obstacle
 from ..core.scenario import Scenario
-from ..core.trace import TraceLine
+from ..core.trace import TraceLine, read_trace
 from ..core.world import check_wall_capture
 from .runs import RunRow
 
@@ -52,11 +52,10 @@ def wall_capture_iteration(trace: Sequence[TraceLine], scenario: Scenario) -> in
     capture rule), so this is the capture iteration under that rule, beside the paper's.
     """
     capture = scenario.capture
-    for line in trace:
-        positions = np.array([robot["position"] for robot in line["robots"].values()])
-        if check_wall_capture(tuple(line["target"]), positions, capture.radius,
+    for record in read_trace(trace, scenario):
+        if check_wall_capture(record.target, record.positions(), capture.radius,
                               capture.min_hunters, scenario.workspace):
-            return int(line["iteration"])
+            return record.iteration
     return None
 
 

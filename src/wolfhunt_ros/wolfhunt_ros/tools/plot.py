@@ -26,9 +26,10 @@ from __future__ import annotations
 import argparse
 import json
 import sys
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import matplotlib
 
@@ -49,8 +50,7 @@ from ..core.config import ConfigError, load_scenario, scenario_from_text  # noqa
 from ..core.io import read_jsonl  # noqa: E402
 from ..core.prey import prey_name  # noqa: E402
 from ..core.scenario import Scenario  # noqa: E402
-from ..core.trace import TraceLine  # noqa: E402
-from ..core.world import check_capture  # noqa: E402
+from ..core.trace import RobotRecord, TraceLine, read_trace  # noqa: E402
 from ..graph.topics import SCENARIO  # noqa: E402
 from .bagfile import BagError, read_bag  # noqa: E402
 from .bagtrace import trace_from_bag  # noqa: E402
@@ -96,37 +96,29 @@ class Hunt:
 
     @classmethod
     def from_trace(cls, trace: Sequence[TraceLine], scenario: Scenario) -> Hunt:
-        """Read a trace (of one prey or several).
+        """Read a trace (of one prey or several): :func:`~wolfhunt_ros.core.trace.read_trace`.
 
-        With one prey the capture is judged on the last line with the scenario's rule;
-        with several, the last line's ``caught`` says which were caught when.
+        :raises ValueError: it has no line, or a line lacks a field.
         """
-        if not trace:
+        records = read_trace(trace, scenario)
+        if not records:
             raise ValueError("it has no line")
-        names = tuple(trace[0]["robots"])
-        positions = np.array([[line["robots"][n]["position"] for n in names]
-                              for line in trace], dtype=np.float64)
-        several = "targets" in trace[0]
-        targets = np.array([line["targets"] if several else [line["target"]]
-                            for line in trace], dtype=np.float64)
-        iterations = np.array([line["iteration"] for line in trace])
-        if several:
-            caught = tuple(None if c is None else int(c) for c in trace[-1]["caught"])
-        else:
-            capture = check_capture(tuple(targets[-1, 0]), names, positions[-1],
-                                    scenario.capture.radius, scenario.capture.min_hunters)
-            caught = (int(iterations[-1]) if capture.captured else None,)
+        names = records[0].names
+
+        def rows(value: Callable[[RobotRecord], Any]) -> list[list[Any]]:
+            return [[value(record.robots[n]) for n in names] for record in records]
+
+        headings = records[0].robots[names[0]].heading is not None
         return cls(
-            names=names, iterations=iterations, positions=positions, targets=targets,
-            prey=np.array([[line["robots"][n]["prey"] if several else 0 for n in names]
-                           for line in trace], dtype=np.int64),
-            virtual_targets=np.array([[line["robots"][n]["virtual_target"] for n in names]
-                                      for line in trace], dtype=np.float64),
-            roles=[{n: line["robots"][n]["role"] for n in names} for line in trace],
-            caught=caught,
-            headings=np.array([[line["robots"][n]["heading"] for n in names]
-                               for line in trace], dtype=np.float64)
-            if "heading" in trace[0]["robots"][names[0]] else None)
+            names=names, iterations=np.array([r.iteration for r in records]),
+            positions=np.array(rows(lambda r: r.position), dtype=np.float64),
+            targets=np.array([r.targets for r in records], dtype=np.float64),
+            prey=np.array(rows(lambda r: r.prey), dtype=np.int64),
+            virtual_targets=np.array(rows(lambda r: r.virtual_target), dtype=np.float64),
+            roles=[{n: r.robots[n].role for n in names} for r in records],
+            caught=records[-1].caught,
+            headings=np.array(rows(lambda r: r.heading), dtype=np.float64) if headings
+            else None)
 
     @property
     def captured(self) -> bool:
