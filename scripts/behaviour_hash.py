@@ -29,13 +29,15 @@ from wolfhunt_ros.core.config import (
 )
 from wolfhunt_ros.core.engine import run
 from wolfhunt_ros.core.generate import random_scenario
-from wolfhunt_ros.core.scenario import DRIVES, PreyParams, Scenario
-from wolfhunt_ros.core.schema import params_of
-from wolfhunt_ros.core.strategy import STRATEGIES
+from wolfhunt_ros.core.scenario import Scenario
 
 RUNS = 80
-MOTIONS = next(p.choices or () for p in params_of(PreyParams) if p.name == "motion")
-COMBINATIONS = list(itertools.product(STRATEGIES, MOTIONS, DRIVES))
+#: The strategies, prey motions and drives hashed: those of the hash's first version, named
+#: here so that a strategy or prey added later changes no run of the 80 (and so no hash).
+HASHED_STRATEGIES = ("paper", "no-antagonists", "pursuit", "no-apf", "encircle", "voronoi")
+HASHED_MOTIONS = ("random", "evasive", "maxmin", "voronoi")
+HASHED_DRIVES = ("holonomic", "diff_drive")
+COMBINATIONS = list(itertools.product(HASHED_STRATEGIES, HASHED_MOTIONS, HASHED_DRIVES))
 
 
 def scenarios(count: int) -> Iterator[tuple[int, Scenario]]:

@@ -7,6 +7,10 @@ import subprocess
 import sys
 from pathlib import Path
 
+from wolfhunt_ros.cli import PREY_MOTIONS
+from wolfhunt_ros.core.scenario import DRIVES
+from wolfhunt_ros.core.strategy import STRATEGIES
+
 SCRIPT = Path(__file__).resolve().parents[2] / "scripts" / "behaviour_hash.py"
 
 
@@ -36,6 +40,10 @@ def test_the_80_runs_cover_every_strategy_prey_drive_and_both_kinds_of_scene():
     assert [seed for seed, _ in runs] == list(range(80))
     kinds = {(s.strategy, s.prey.motion, s.robot.drive) for _, s in runs}
     assert kinds == set(module.COMBINATIONS)
+    # what the hash names exists: a renamed strategy, prey or drive fails here
+    assert set(module.HASHED_STRATEGIES) <= set(STRATEGIES)
+    assert set(module.HASHED_MOTIONS) <= set(PREY_MOTIONS)
+    assert set(module.HASHED_DRIVES) <= set(DRIVES)
     assert {len(s.target.starts) for _, s in runs[48:]} == {1, 2}
 
 
