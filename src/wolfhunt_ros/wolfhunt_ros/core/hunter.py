@@ -190,7 +190,7 @@ class HunterBrain:
         robot holds where it stands (repulsion still acts). ``orientations`` are every
         robot's yaw quaternions ``(z, w)`` (diff_drive; the pose's orientation). The pair
         is what the robot's Twist carries: holonomic ``(linear.x, linear.y)``, diff_drive
-        ``(linear.x, angular.z)`` (:func:`~wolfhunt_ros.core.drive.twist_fields`).
+        ``(linear.x, angular.z)`` (:meth:`~wolfhunt_ros.core.drive.Drive.twist_fields`).
         """
         own = positions[self.index:self.index + 1]
         if self.decision is None:

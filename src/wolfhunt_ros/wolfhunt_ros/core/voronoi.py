@@ -7,7 +7,7 @@ convex polygon (counter-clockwise). Each of its edges is labelled with what made
 hunter's index (the bisector shared with that hunter) or :data:`WALL`. The obstacles are
 cut out where the text says so (the evader's goal, the length of a shared edge).
 
-Used by the ``voronoi`` prey (:class:`~wolfhunt_ros.core.world.VoronoiPrey`: it heads for
+Used by the ``voronoi`` prey (:class:`~wolfhunt_ros.core.prey.VoronoiPrey`: it heads for
 the point of its cell farthest from every hunter) and the ``voronoi`` strategy (each
 hunter whose bisector bounds the cell heads for the midpoint of the shared edge, the
 direction of the negative gradient of the cell's area, :func:`edge_midpoint`).

@@ -188,7 +188,7 @@ def point_to_msg(point: Sequence[float]) -> PointMsg:
 
 
 def twist_to_msg(fields: Sequence[float]) -> Twist:
-    """A twist of ``(linear.x, linear.y, angular.z)`` (see core ``drive.twist_fields``)."""
+    """A twist of ``(linear.x, linear.y, angular.z)`` (see core ``drive.Drive.twist_fields``)."""
     twist = Twist()
     twist.linear.x = float(fields[0])
     twist.linear.y = float(fields[1])

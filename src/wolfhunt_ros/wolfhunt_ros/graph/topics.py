@@ -15,7 +15,7 @@ from ..core.prey import prey_name
 
 @dataclass(frozen=True)
 class QosSpec:
-    """A QoS profile as data: ros_common builds the rclpy ``QoSProfile`` from it.
+    """A QoS profile as data: graph.support builds the rclpy ``QoSProfile`` from it.
 
     History is always keep last ``depth``; ``per_prey`` makes the depth the number of prey.
     """
