@@ -33,6 +33,7 @@ from wolfhunt_ros.core.engine import Hunt, run
 from wolfhunt_ros.core.geometry import obstacle_array
 from wolfhunt_ros.core.hunter import HunterBrain, command_velocity
 from wolfhunt_ros.core.scenario import DRIVES, RobotSpec
+from wolfhunt_ros.core.world import World
 
 PAPER = load_scenario(default_scenario_path())
 DIFF = with_drive(PAPER, "diff_drive")
@@ -282,3 +283,26 @@ def test_hunters_alone_with_twists_reproduce_the_headless_hunt_bit_for_bit(drive
     trace, summary = graph_like_run(scenario, 2)
     assert trace == expected.trace
     assert summary == expected.summary
+
+
+def test_every_command_is_taken_within_the_robots_limits():
+    robot = PAPER.robot  # v_max 2 units/s, ω_max 10 rad/s
+    commands = arr([30.0, 40.0], [1.2, 1.6], [2.0 * (1 + 1e-12), 0.0])
+    limited, saturated = Holonomic().limit(commands, robot)
+    assert limited.tolist() == [[1.2, 1.6], [1.2, 1.6], [2.0 * (1 + 1e-12), 0.0]]
+    assert saturated == [True, False, False]  # rounding past v_max is no saturation
+    within = arr([1.0, 0.5])
+    assert Holonomic().limit(within, robot)[0] is within  # unchanged: the very array
+    limited, saturated = DiffDrive().limit(arr([5.0, -20.0], [-3.0, 4.0], [1.0, 9.0]), robot)
+    assert limited.tolist() == [[2.0, -10.0], [-2.0, 4.0], [1.0, 9.0]]
+    assert saturated == [True, True, False]
+
+
+def test_the_world_counts_the_commands_it_saturated_per_robot():
+    world = World(PAPER, 0)
+    fast = np.zeros((len(PAPER.robots), 2))
+    fast[1] = (0.0, 50.0)
+    world.apply_velocities(fast)
+    assert world.saturated == [0, 1, 0, 0] and world.last_saturated == ("robot_2",)
+    assert world.positions[1].tolist() == pytest.approx(
+        [PAPER.robots[1].start[0], PAPER.robots[1].start[1] + 0.2])  # v_max x dt, not 5

@@ -275,3 +275,31 @@ def test_a_hunter_answers_only_once_the_world_hears_its_commands(ros_context, ro
         assert hunter.inbox.taken == 1
     finally:
         hunter.destroy_node()
+
+
+def test_the_world_saturates_a_foreign_nodes_command_to_the_robots_limits(ros_context,
+                                                                          ros_node,
+                                                                          ros_executor):
+    # Real time, as in the trial of issue 28: another node sends robot_1 50 units/s.
+    config = str(default_scenario_path())
+    graph = build_graph(ros_context, config, seed=4, robots=["robot_2", "robot_3", "robot_4"],
+                        world_params={"mode": "realtime", "max_iterations": 3})
+    intruder = ros_node("teleop_of_someone_else")
+    pub = intruder.create_publisher(Twist, ROBOT_CMD_VEL.of("robot_1"), COMMAND_QOS)
+    command = Twist()
+    command.linear.x = 50.0
+    intruder.create_timer(0.02, lambda: pub.publish(command))
+    graph.add_to(ros_executor)
+    ros_executor.add_node(intruder)
+    try:
+        assert spin_until(ros_executor, lambda: graph.world.finished, WAIT_SEC), \
+            "the hunt stalled"
+        summary = graph.world.hunt.summary()
+    finally:
+        graph.destroy()
+    world = graph.world.hunt.world
+    assert summary["saturated_commands"]["robot_1"] > 0
+    assert summary["saturated_commands"]["robot_2"] == 0  # its own hunter's: within limits
+    # Each step of robot_1 is at most v_max x dt long: 0.2 units, not 50 x 0.1 = 5.
+    step = PAPER.robot.max_speed * PAPER.control_period
+    assert 0.0 < summary["path_length"]["robot_1"] <= world.step * step * (1 + 1e-9)

@@ -43,8 +43,16 @@ or a bag reader that has the pose computes the same bits as the headless loop.
 (:meth:`Drive.twist_fields`): holonomic ``(linear.x, linear.y)`` in the map frame, with
 ``angular.z = 0``; diff_drive ``(linear.x, angular.z) = (v, ω)`` with ``linear.y = 0``.
 
+**The robot's limits, on every command.** Whoever sent a command, the robot takes it only
+within its limits (:meth:`Drive.limit`), as a real base's driver saturates what it is told:
+a holonomic robot's speed to ``v_max`` (the velocity scaled down, its direction kept), a
+diff_drive robot's forward speed to ``±v_max`` and its turn rate to ``±ω_max``. A command
+within :data:`LIMIT_TOLERANCE` of a limit is taken as it is: the controllers' own
+saturation (eqs. D3-D4, :func:`~.apf.saturate`) may round to a float just past it.
+
 **One object per drive.** :class:`Holonomic` and :class:`DiffDrive` hold what differs
-between the two: the Twist fields, the start headings, the controller and the kinematics.
+between the two: the Twist fields, the start headings, the controller, the limits and the
+kinematics.
 :func:`drive_of` looks a scenario's up once, by ``robot.drive``; nothing else compares
 the drive's name.
 """
@@ -63,6 +71,9 @@ from .types import Array
 
 TwistFields = tuple[float, float, float]
 """A Twist's ``(linear.x, linear.y, angular.z)``."""
+
+LIMIT_TOLERANCE = 1e-9
+"""Relative margin past a limit within which a command is taken unchanged (rounding)."""
 
 
 def start_headings(scenario: Scenario) -> Array:
@@ -207,6 +218,26 @@ class Drive:
         """One control step of ``commands``: the new positions and headings."""
         raise NotImplementedError
 
+    def limit(self, commands: Array, robot: RobotParams) -> tuple[Array, list[bool]]:
+        """The commands within the robot's limits, and which rows had to be saturated.
+
+        A row within its limits comes back unchanged, bit for bit; when no row is beyond
+        them, ``commands`` itself is returned.
+        """
+        rows, saturated = [], []
+        for first, second in commands.tolist():
+            row = self._limited(first, second, robot)
+            rows.append(row if row is not None else (first, second))
+            saturated.append(row is not None)
+        if not any(saturated):
+            return commands, saturated
+        return np.array(rows, dtype=np.float64).reshape(commands.shape), saturated
+
+    def _limited(self, first: float, second: float,
+                 robot: RobotParams) -> tuple[float, float] | None:
+        """A command row saturated to the limits, or ``None`` when it is within them."""
+        raise NotImplementedError
+
 
 class Holonomic(Drive):
     """A point that moves at its commanded velocity, ``q̇ = u`` (map frame)."""
@@ -232,6 +263,15 @@ class Holonomic(Drive):
                   workspace: Workspace, robot_radius: float) -> tuple[Array, Array | None]:
         """:func:`integrate_holonomic`; no heading."""
         return integrate_holonomic(positions, commands, dt, workspace, robot_radius), None
+
+    def _limited(self, first: float, second: float,
+                 robot: RobotParams) -> tuple[float, float] | None:
+        """The velocity scaled down to ``v_max`` when faster, its direction kept."""
+        speed = math.sqrt(first * first + second * second)
+        if speed <= robot.max_speed * (1.0 + LIMIT_TOLERANCE):
+            return None
+        scale = robot.max_speed / speed
+        return first * scale, second * scale
 
 
 class DiffDrive(Drive):
@@ -266,6 +306,16 @@ class DiffDrive(Drive):
         """:func:`integrate_unicycle`."""
         assert headings is not None, "a diff_drive robot has a heading"
         return integrate_unicycle(positions, headings, commands, dt, workspace, robot_radius)
+
+    def _limited(self, first: float, second: float,
+                 robot: RobotParams) -> tuple[float, float] | None:
+        """The forward speed clipped to ``±v_max``, the turn rate to ``±ω_max``."""
+        v_max = robot.max_speed * (1.0 + LIMIT_TOLERANCE)
+        omega_max = robot.max_angular_speed * (1.0 + LIMIT_TOLERANCE)
+        if abs(first) <= v_max and abs(second) <= omega_max:
+            return None
+        return (max(-robot.max_speed, min(robot.max_speed, first)),
+                max(-robot.max_angular_speed, min(robot.max_angular_speed, second)))
 
 
 DRIVE_MODELS: dict[str, Drive] = {d.name: d for d in (Holonomic(), DiffDrive())}

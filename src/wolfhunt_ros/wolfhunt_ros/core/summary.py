@@ -44,6 +44,8 @@ class Summary(TypedDict):
     seed: int
     complete: bool
     outages: list[dict[str, Any]]
+    saturated_commands: dict[str, int]
+    """Per robot, the commands beyond its speed or turn-rate limit, saturated by the world."""
     prey: NotRequired[list[PreySummary]]
     """With several prey only: each one's capture."""
 
@@ -84,6 +86,7 @@ def summarize(world: World, seed: int, capture: CaptureResult, complete: bool = 
         "seed": seed,
         "complete": complete,
         "outages": [dict(o) for o in outages],
+        "saturated_commands": dict(zip(world.names, world.saturated, strict=True)),
     }
     if len(world.targets) > 1:
         prey: list[PreySummary] = [

@@ -212,6 +212,8 @@ class World:
         self._control_rate_prey = any(prey.control_rate for prey in self.prey)
         self.metrics = Metrics(self.names, self.obstacles, scenario.robot.radius)
         self.metrics.observe(self.positions)
+        self.saturated = [0] * len(self.names)  # commands beyond a limit, per robot
+        self.last_saturated: tuple[str, ...] = ()  # the robots of the last step's
 
     @property
     def target(self) -> Point:
@@ -242,10 +244,16 @@ class World:
         A row is what the robot's ``Twist`` carries (:meth:`~.drive.Drive.twist_fields`):
         holonomic ``(linear.x, linear.y)``, the velocity in the map frame; diff_drive
         ``(linear.x, angular.z)``, the forward speed and the turn rate. The robots' drive
-        integrates them (:meth:`~.drive.Drive.integrate`).
+        takes each within the robot's limits, whoever sent it (:meth:`~.drive.Drive.limit`;
+        each one beyond them is counted in :attr:`saturated`), and integrates them
+        (:meth:`~.drive.Drive.integrate`).
         """
         previous = self.positions
         scenario = self.scenario
+        velocities, saturated = self.drive.limit(velocities, scenario.robot)
+        self.last_saturated = tuple(n for n, s in zip(self.names, saturated, strict=True) if s)
+        for i, was in enumerate(saturated):
+            self.saturated[i] += was
         self.positions, self.headings = self.drive.integrate(
             previous, self.headings, velocities, scenario.control_period, scenario.workspace,
             scenario.robot.radius)

@@ -338,6 +338,7 @@ class WorldNode(Node):
             return
         velocities = self.pacer.velocity_rows()
         hunt.control_step(velocities, self._prey_velocity())
+        self._warn_saturated()
         self.velocities = velocities
         self._open_step()
 
@@ -361,6 +362,16 @@ class WorldNode(Node):
         coordinator = self.pacer.coordinator_presence(self.roles_heard, iteration)
         if coordinator is not None:
             self.outages.observe("coordinator", *coordinator)
+
+    def _warn_saturated(self) -> None:
+        """Warn (throttled) of each robot whose command of this step was beyond its limits."""
+        world, robot = self.hunt.world, self.scenario.robot
+        for name in world.last_saturated:
+            count = world.saturated[world.names.index(name)]
+            self.get_logger().warn(
+                f"{name}: a command beyond the robot's limits (v_max {robot.max_speed:g}, "
+                f"ω_max {robot.max_angular_speed:g}) was saturated ({count} so far)",
+                throttle_duration_sec=5.0)
 
     def _prey_velocity(self) -> tuple[float, float] | None:
         if self.target_cmd is None or time.monotonic() - self.target_cmd[2] > \
