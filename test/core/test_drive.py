@@ -304,5 +304,6 @@ def test_the_world_counts_the_commands_it_saturated_per_robot():
     fast[1] = (0.0, 50.0)
     world.apply_velocities(fast)
     assert world.saturated == [0, 1, 0, 0] and world.last_saturated == ("robot_2",)
+    assert world.commands[1].tolist() == [0.0, 2.0]  # what the odometry's twist reports
     assert world.positions[1].tolist() == pytest.approx(
         [PAPER.robots[1].start[0], PAPER.robots[1].start[1] + 0.2])  # v_max x dt, not 5

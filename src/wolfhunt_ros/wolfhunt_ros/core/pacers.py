@@ -197,6 +197,9 @@ class LockstepPacer:
         """The robots the open step's barrier names: those that must answer it."""
         return self.expected
 
+    def start(self) -> None:
+        """The hunt starts: nothing to schedule (the answers pace lockstep)."""
+
     def retime(self, hunter_timeout: float, resend_period: float,
                command_timeout: float) -> None:
         """Take new timeouts (``command_timeout`` is real time's, not used here)."""
@@ -255,6 +258,11 @@ class RealtimePacer:
     def barrier(self) -> None:
         """Real time has no barrier: the step message names no robot."""
         return None
+
+    def start(self) -> None:
+        """The hunt starts: the first tick is due a control period from now."""
+        assert self.ticks is not None
+        self.ticks.start()
 
     def retime(self, hunter_timeout: float, resend_period: float,
                command_timeout: float) -> None:

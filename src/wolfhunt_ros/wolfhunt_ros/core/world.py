@@ -213,6 +213,7 @@ class World:
         self.metrics = Metrics(self.names, self.obstacles, scenario.robot.radius)
         self.metrics.observe(self.positions)
         self.saturated = [0] * len(self.names)  # commands beyond a limit, per robot
+        self.commands: Array = np.zeros((len(self.names), 2))  # the last step's, as applied
         self.last_saturated: tuple[str, ...] = ()  # the robots of the last step's
 
     @property
@@ -251,6 +252,7 @@ class World:
         previous = self.positions
         scenario = self.scenario
         velocities, saturated = self.drive.limit(velocities, scenario.robot)
+        self.commands = velocities
         self.last_saturated = tuple(n for n, s in zip(self.names, saturated, strict=True) if s)
         for i, was in enumerate(saturated):
             self.saturated[i] += was

@@ -52,7 +52,6 @@ import time
 from collections import deque
 from typing import Any
 
-import numpy as np
 import yaml
 from geometry_msgs.msg import Pose, Twist
 from nav_msgs.msg import Odometry
@@ -132,7 +131,6 @@ class WorldNode(Node):
                                 self.scenario.timing.decision_period, params.hunter_timeout,
                                 params.resend_period, params.command_timeout, time.monotonic)
         self.target_cmd: tuple[float, float, float] | None = None
-        self.velocities = np.zeros((len(names), 2))  # the commands of the last step
         # The coordinator's newest rings (per prey) and their iteration, for the markers.
         self.rings: dict[int, Ring] = {}
         self.rings_iteration: int | None = None
@@ -278,8 +276,7 @@ class WorldNode(Node):
                                               else ", without the recorder"))
                 self.started = True
                 self.started_at = now
-                if self.pacer.ticks is not None:  # the first tick a period after the poses
-                    self.pacer.ticks.start()
+                self.pacer.start()  # real time: the first tick a period after the poses
                 self.get_logger().info(f"hunt started: {self._hunters_present()} of "
                                        f"{len(self.scenario.robot_names)} hunters present")
                 self._open_step()
@@ -366,11 +363,12 @@ class WorldNode(Node):
     def _warn_saturated(self) -> None:
         """Warn (throttled) of each robot whose command of this step was beyond its limits."""
         world, robot = self.hunt.world, self.scenario.robot
-        for name in world.last_saturated:
-            count = world.saturated[world.names.index(name)]
+        if world.last_saturated:
+            counts = ", ".join(f"{name} {world.saturated[world.names.index(name)]}"
+                               for name in world.last_saturated)
             self.get_logger().warn(
-                f"{name}: a command beyond the robot's limits (v_max {robot.max_speed:g}, "
-                f"ω_max {robot.max_angular_speed:g}) was saturated ({count} so far)",
+                f"commands beyond the robots' limits (v_max {robot.max_speed:g}, ω_max "
+                f"{robot.max_angular_speed:g}) were saturated; so far: {counts}",
                 throttle_duration_sec=5.0)
 
     def _prey_velocity(self) -> tuple[float, float] | None:
@@ -402,15 +400,15 @@ class WorldNode(Node):
         orientations = world.orientations
         for i, name in enumerate(world.names):
             self._publish_pose(self.pose_pubs[i], self.odom_pubs[i], world.positions[i],
-                               self.drive.twist_fields(self.velocities[i]), name,
+                               self.drive.twist_fields(world.commands[i]), name,
                                IDENTITY if orientations is None else orientations[i])
         for k, name in enumerate(self.prey):
             self._publish_pose(self.prey_pose_pubs[k], self.prey_odom_pubs[k],
                                world.targets[k], (0.0, 0.0, 0.0), name, IDENTITY)
         self.clock_pub.publish(Clock(clock=sim_time_to_msg(world.step, period)))
-        self.step_pub.publish(step_to_msg(world.step, world.iteration, self.hunt.decision_due,
-                                       self.pacer.barrier,
-                                       [caught is None for caught in world.caught], period))
+        self.step_pub.publish(step_to_msg(
+            world.step, world.iteration, self.hunt.decision_due, self.pacer.barrier,
+            [caught is None for caught in world.caught], period))
 
     def _publish_pose(self, pose_pub: Any, odom_pub: Any, position: Any, twist: Any,
                       name: str, orientation: Any) -> None:
