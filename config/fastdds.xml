@@ -12,7 +12,7 @@
        demo's start: 2.8-3.1 s with 10, 2.1-2.3 s with 40);
      - a reliable writer sends a heartbeat every 50 ms (3 s), so that its readers acknowledge
        what they have within that: a node that waits at its end until its last messages are
-       acknowledged (ros_common.flush_publishers) waits tens of milliseconds, not up to
+       acknowledged (graph.support.flush_publishers) waits tens of milliseconds, not up to
        seconds, and a lost sample is repaired as quickly. -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <profiles>

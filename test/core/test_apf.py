@@ -175,7 +175,7 @@ def apf_steps(scenario, positions, target, steps=30):
                          scenario.apf, scenario.robot.radius, scenario.robot.max_speed,
                          scenario.control_period)
         positions = integrate_holonomic(positions, v, scenario.control_period, scenario.workspace,
-                              scenario.robot.radius)
+                                        scenario.robot.radius)
         yield positions
 
 

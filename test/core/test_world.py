@@ -109,7 +109,7 @@ def test_same_seed_same_walk_and_other_seed_other_walk():
 def test_integration_clips_the_body_to_the_walls():
     scenario = load_scenario(default_scenario_path())
     moved = integrate_holonomic(np.array([[19.9, 5.0]]), np.array([[2.0, 1.0]]), 0.1,
-                      scenario.workspace, 0.2)
+                                scenario.workspace, 0.2)
     assert moved.tolist() == [[19.8, 5.1]]
 
 

@@ -51,7 +51,7 @@ D_CONV = convergence_distance(PAPER.workspace, PAPER.wsa.convergence)
 
 def assignment_msg(roles: RoleState, positions, target=(9.0, 11.5)) -> RoleArray:
     return roles_to_msg(roles, 3, 30, NAMES, np.asarray(positions, dtype=float), target,
-                          D_CONV, PAPER.control_period, prey=0, packs=1)
+                        D_CONV, PAPER.control_period, prey=0, packs=1)
 
 
 def coordinated(scenario, rounds=5, seed=11):
@@ -126,7 +126,7 @@ def pose_message(pose_type: str, x: float, y: float, step: int, frame: str,
     """A message of ``pose_type`` at ``(x, y)`` with ``orientation``, stamped with ``step``."""
     if pose_type == "odometry":
         return odometry_to_msg((x, y), (0.25, -0.5, 1.5), step, PAPER.control_period, frame,
-                            orientation)
+                               orientation)
     pose = pose_to_msg((x, y), orientation)
     if pose_type == "pose":
         return pose
@@ -189,8 +189,8 @@ def test_each_packs_roles_and_each_robots_prey_survive_their_messages():
     for k, roles in enumerate(packs.roles):
         members = packs.members(k)
         msg = roles_to_msg(roles, 3, 30, members, positions[[names.index(n) for n in members]],
-                             scenario.target.starts[k], D_CONV, PAPER.control_period, prey=k,
-                             packs=2)
+                           scenario.target.starts[k], D_CONV, PAPER.control_period, prey=k,
+                           packs=2)
         assert roles_problem(msg, scenario) is None
         assert pack_roles_from_msg(msg) == PackRoles(3, k, 2, roles)
     decision = Decision(Role.ANTAGONIST, Behaviour.SEARCHING, (1.0 / 3.0, 5e-324))

@@ -112,7 +112,7 @@ def ring_roles(change=None) -> RoleArray:
     positions = np.array([r.start for r in PAPER.robots])
     roles = Coordinator(ENCIRCLE).assign(NAMES, positions, PAPER.target.start)
     msg = roles_to_msg(roles, 0, 0, NAMES, positions, PAPER.target.start, 3.0,
-                         PAPER.control_period, prey=0, packs=1)
+                       PAPER.control_period, prey=0, packs=1)
     if change is not None:
         change(msg)
     return msg
@@ -189,11 +189,11 @@ class FakeLockstepWorld:
         for i, robot in enumerate(PAPER.robots):
             point = bad[1] if bad is not None and bad[0] == i else robot.start
             self.odom[i].publish(odometry_to_msg(point, (0.0, 0.0, 0.0), step,
-                                              PAPER.control_period, "b"))
+                                                 PAPER.control_period, "b"))
         self.target.publish(odometry_to_msg(PAPER.target.start, (0.0, 0.0, 0.0), step,
-                                         PAPER.control_period, "t"))
+                                            PAPER.control_period, "t"))
         self.barrier.publish(step_to_msg(step, 0, False, ["robot_1"], [True],
-                                      PAPER.control_period))
+                                         PAPER.control_period))
 
 
 def test_a_hunter_rejects_bad_poses_and_answers_the_next_good_step(ros_context, ros_node,

@@ -301,7 +301,7 @@ def test_diff_drive_sets_are_compared_with_their_holonomic_twins(tmp_path, monke
     monkeypatch.setitem(presets.PRESETS, "results", presets.Preset(lambda: [
         presets.SetSpec("paper", paper, seeds=3, max_iterations=40),
         presets.SetSpec("paper-diff", paper, seeds=3, max_iterations=40,
-                            drive="diff_drive")], report.write_doc))
+                        drive="diff_drive")], report.write_doc))
     out, doc = tmp_path / "out", tmp_path / "results.md"
     assert experiments.main(["--preset", "results", "--strategies", "paper", "encircle",
                              "--out", str(out), "--jobs", "1", "--doc", str(doc)]) == 0

@@ -36,6 +36,7 @@ from std_msgs.msg import Header
 
 from wolfhunt_msgs.msg import HunterDecision, HuntStatus, RoleArray, RoleAssignment, Step
 
+from ..core.drive import TwistFields
 from ..core.packs import PackRoles, Packs, Reported
 from ..core.types import Array, Point, Ring, Slot
 from ..core.world import CaptureResult, World
@@ -74,10 +75,6 @@ POSE_TYPES: dict[str, type] = {"pose": Pose, "pose_stamped": PoseStamped,
 IDENTITY = (0.0, 1.0)
 Orientation = tuple[float, float]
 """A pose's yaw quaternion ``(z, w)``: ``(0, 0, z, w)`` is its orientation."""
-#: A Twist's fields that a planar robot reads: ``(linear.x, linear.y, angular.z)``.
-TwistFields = tuple[float, float, float]
-
-
 def pose_to_msg(point: Sequence[float], orientation: Sequence[float] = IDENTITY) -> Pose:
     """A pose at ``point`` (z = 0) with the yaw quaternion ``orientation`` ``(z, w)``."""
     pose = Pose()
@@ -89,8 +86,8 @@ def pose_to_msg(point: Sequence[float], orientation: Sequence[float] = IDENTITY)
 
 
 def odometry_to_msg(point: Sequence[float], twist: Sequence[float], step: int,
-                 control_period: float, child_frame: str,
-                 orientation: Sequence[float] = IDENTITY) -> Odometry:
+                    control_period: float, child_frame: str,
+                    orientation: Sequence[float] = IDENTITY) -> Odometry:
     """The odometry of a body at ``point`` with ``orientation``, at ``step``.
 
     The pose is in the ``map`` frame; ``twist`` is ``(linear.x, linear.y, angular.z)`` in
@@ -156,7 +153,7 @@ _COVARIANCE = bytes(36 * 8)
 
 
 def odometry_to_cdr(point: Sequence[float], twist: Sequence[float], stamp_ns: int,
-                 child_frame: str, orientation: Sequence[float] = IDENTITY) -> bytes:
+                    child_frame: str, orientation: Sequence[float] = IDENTITY) -> bytes:
     """:func:`odometry_to_msg` already serialised (plain CDR, little endian), for ``publish``.
 
     Building an ``Odometry`` in Python and serialising it costs far more than packing its
@@ -202,7 +199,7 @@ def twist_from_msg(twist: Twist) -> TwistFields:
 
 
 def step_to_msg(step: int, iteration: int, decision: bool, active: Sequence[str] | None,
-             hunted: Sequence[bool], control_period: float) -> Step:
+                hunted: Sequence[bool], control_period: float) -> Step:
     """The world's step ``step``: a lockstep barrier naming ``active``.
 
     ``active`` ``None``: a real-time step, for which nobody is waited for. ``hunted``: per
@@ -214,7 +211,7 @@ def step_to_msg(step: int, iteration: int, decision: bool, active: Sequence[str]
 
 
 def decision_to_msg(robot: str, iteration: int, decision: Decision, prey: int,
-                 stamp: Time) -> HunterDecision:
+                    stamp: Time) -> HunterDecision:
     """A hunter's decision of ``iteration``, hunting prey ``prey``."""
     return HunterDecision(
         header=Header(stamp=stamp, frame_id=FRAME), robot=robot, iteration=iteration,
@@ -308,8 +305,8 @@ def _read_fields(msg: Any, fields: Sequence[MsgField]) -> dict[str, Any]:
 
 
 def roles_to_msg(roles: RoleState, iteration: int, step: int, names: Sequence[str],
-                   positions: Array, target: Point, d_conv: float, control_period: float,
-                   *, prey: int, packs: int) -> RoleArray:
+                 positions: Array, target: Point, d_conv: float, control_period: float,
+                 *, prey: int, packs: int) -> RoleArray:
     """The coordinator's assignment of one pack: every robot's role, behaviour and fitness.
 
     ``names`` and ``positions`` are the pack's robots, ``target`` its prey's position,

@@ -60,11 +60,13 @@ class CommonParams:
     max_iterations: int = param(0, description="Iteration limit (and max_iteration of eq. "
                                 "7); 0 takes the config file's.",
                                 bound=Bound(0, MAX_ITERATIONS_BOUND.high))
+    mode: str = param(DEFAULT_MODE, description="Timing: lockstep or realtime; every node of "
+                      "a graph must use the same.", choices=MODES)
 
     @property
     def lockstep(self) -> bool:
-        """Whether the node runs in lockstep (its ``mode``, where it has one)."""
-        return getattr(self, "mode", DEFAULT_MODE) == "lockstep"
+        """Whether the node runs in lockstep (its ``mode``)."""
+        return self.mode == "lockstep"
 
     def scenario(self) -> Scenario:
         """The scenario that ``config``, ``seed`` and ``max_iterations`` name."""

@@ -251,7 +251,7 @@ class HunterNode(Node):
             self.brain.decide(iteration, positions, targets[roles.prey], roles.roles)
         assert self.brain.decision is not None
         self.decision_pub.publish(decision_to_msg(self.robot, iteration, self.brain.decision,
-                                               roles.prey if roles else 0, stamp))
+                                                  roles.prey if roles else 0, stamp))
 
     def _command(self, command: tuple[float, float]) -> None:
         """Send ``command`` as the robot's Twist (what it means depends on the drive)."""

@@ -1,7 +1,8 @@
 """The documentation's tables, generated from the code's own declarations.
 
 The parameter tables come from the parameters' declarations, the topic table from the
-graph's topic declarations (:mod:`.topics`, which the nodes create their endpoints from).
+graph's topic declarations (:mod:`~wolfhunt_ros.graph.topics`, which the nodes create
+their endpoints from).
 ``python -m wolfhunt_ros.tools.doc_tables`` prints them; a test checks that the README and
 the docs pages hold them as printed, so the documentation cannot drift from the code.
 """
