@@ -222,3 +222,24 @@ def test_make_pacer_gives_the_pacer_of_the_mode_with_its_timeouts(clock):
     realtime = make_pacer(False, NAMES, 0.05, 0.5, 3.0, 0.2, 0.1, clock)
     assert isinstance(realtime, RealtimePacer) and realtime.command_timeout == 0.1
     assert realtime.ticks is not None and realtime.ticks.period == 0.05
+
+
+def test_in_real_time_a_robot_took_part_in_an_iteration_if_it_commanded_during_it(clock):
+    p = realtime(clock)
+    assert p.robots_presence(0) is None  # the first decision: no iteration has ended
+    clock.now += 0.3  # a's first command comes well after the first decision
+    p.on_velocity("a", (1.0, 0.0))
+    p.on_velocity("b", (1.0, 0.0))
+    clock.now += 0.7
+    assert p.robots_presence(1) == ({"a": True, "b": True, "c": False}, 0)
+    clock.now += 1.0  # iteration 1: only b commanded
+    p.on_velocity("b", (1.0, 0.0))
+    assert p.robots_presence(2) == ({"a": False, "b": True, "c": False}, 1)
+
+
+def test_in_lockstep_the_active_robots_take_part_in_the_iteration_of_the_decision(clock):
+    p = pacer(clock)
+    p.begin(0, 0, decision=True)
+    clock.now += 6.0  # past the 5 s hunter_timeout: every robot is silenced
+    p.poll()
+    assert p.robots_presence(0) == ({"a": False, "b": False, "c": False}, 0)

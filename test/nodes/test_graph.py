@@ -117,6 +117,10 @@ def test_realtime_runs_at_the_control_rate_and_a_silent_robot_stops(ros_context,
     # Every tick expects an answer from each of the four robots; robot_4's never comes.
     assert counts["answers"] == 4 * counts["steps"] > 0
     assert counts["steps"] <= counts["late"] <= counts["answers"]
+    # Only robot_4 missed the hunt: the others commanded in every iteration (no outage at
+    # iteration 0 either, where their first commands come after the first decision).
+    assert [(o["node"], o["from_iteration"], o["to_iteration"]) for o in summary["outages"]] \
+        == [("robot_4", 0, None)]
 
 
 def test_realtime_ticks_are_taken_by_the_executor_not_by_the_ticks_thread(ros_context,

@@ -209,6 +209,10 @@ class LockstepPacer:
         """Whether ``name`` takes part in the hunt now: it is active."""
         return self.active[name]
 
+    def robots_presence(self, iteration: int) -> tuple[dict[str, bool], int] | None:
+        """At the decision of ``iteration``: which robots take part in it (the active)."""
+        return dict(self.active), iteration
+
     def coordinator_presence(self, roles_heard: Iterable[tuple[int, float]],
                              iteration: int) -> tuple[bool, int] | None:
         """Whether the coordinator took part, and in which iteration (``None``: none yet).
@@ -233,9 +237,10 @@ class RealtimePacer:
     no mode branches. A tick of :attr:`ticks` (the control period, on absolute deadlines)
     closes each step: :meth:`velocity_rows` is every robot's newest ``cmd_vel``, zero once
     older than ``command_timeout`` seconds, and counts the robots from which no command
-    came since the step opened (late or missing). A robot takes part while its command is
-    fresh; a decision is the robot's newest, whenever it came. Nothing is answered or
-    re-sent: :meth:`complete` is never true and :meth:`poll` asks for nothing.
+    came since the step opened (late or missing). A robot took part in an iteration if a
+    command of it came during the iteration (:meth:`robots_presence`); a decision is the
+    robot's newest, whenever it came. Nothing is answered or re-sent: :meth:`complete` is
+    never true and :meth:`poll` asks for nothing.
     """
 
     answers_every_step = False
@@ -253,6 +258,7 @@ class RealtimePacer:
         self.expected_commands = 0  # robots x ticks
         self._clock = clock
         self._opened_at = clock()
+        self._commanded: set[str] = set()  # robots that sent a command this iteration
 
     @property
     def barrier(self) -> None:
@@ -278,6 +284,7 @@ class RealtimePacer:
         """Keep ``name``'s newest command; never completes a step (a tick does)."""
         if name in self.names:
             self.commands[name] = (*velocity, self._clock())
+            self._commanded.add(name)
         return False
 
     def on_decision(self, name: str, iteration: int, decision: Reported) -> bool:
@@ -304,6 +311,21 @@ class RealtimePacer:
     def present(self, name: str) -> bool:
         """Whether ``name`` takes part in the hunt now: its command is fresh."""
         return self._fresh(name, self._clock())
+
+    def robots_presence(self, iteration: int) -> tuple[dict[str, bool], int] | None:
+        """At the decision of ``iteration``: which robots took part in the one before it.
+
+        A robot took part in an iteration if any command of it came during it: a hunter's
+        first command comes once it has its first roles, after the first decision, so the
+        robots are judged on the iteration that just ended, not at its start (``None`` at
+        the first decision: no iteration has ended).
+        """
+        if iteration == 0:
+            self._commanded = set()
+            return None
+        took_part = {name: name in self._commanded for name in self.names}
+        self._commanded = set()
+        return took_part, iteration - 1
 
     def coordinator_presence(self, roles_heard: Iterable[tuple[int, float]],
                              iteration: int) -> tuple[bool, int] | None:

@@ -350,12 +350,16 @@ class WorldNode(Node):
     def _observe_outages(self) -> None:
         """Who takes part in this decision: each hunter, and the coordinator's roles.
 
-        The pacer says who takes part (:meth:`LockstepPacer.present`,
-        :meth:`LockstepPacer.coordinator_presence` and their real-time twins).
+        The pacer says who takes part in which iteration
+        (:meth:`LockstepPacer.robots_presence`, :meth:`LockstepPacer.coordinator_presence`
+        and their real-time twins).
         """
         iteration = self.hunt.world.iteration
-        for name in self.scenario.robot_names:
-            self.outages.observe(name, self.pacer.present(name), iteration)
+        robots = self.pacer.robots_presence(iteration)
+        if robots is not None:
+            took_part, judged = robots
+            for name in self.scenario.robot_names:
+                self.outages.observe(name, took_part[name], judged)
         coordinator = self.pacer.coordinator_presence(self.roles_heard, iteration)
         if coordinator is not None:
             self.outages.observe("coordinator", *coordinator)
