@@ -33,7 +33,7 @@ from wolfhunt_msgs.msg import RoleArray
 from wolfhunt_ros.core.config import default_scenario_path
 from wolfhunt_ros.graph.support import topic_qos
 from wolfhunt_ros.graph.topics import ROLES
-from wolfhunt_ros.launch.supervisor import RECORDER, RESPAWN_LIMIT, ExitPolicy
+from wolfhunt_ros.launch.supervisor import RECORDER, RESPAWN_LIMIT, ExitPolicy, Exits
 
 REPO = Path(__file__).resolve().parents[2]
 DEMO = REPO / "scripts" / "run_demo.sh"
@@ -139,6 +139,42 @@ def test_a_killed_hunter_is_left_behind_and_the_hunt_ends_normally(tmp_path):
     assert "the hunt goes on without it" in output
     assert f"robot_3 missed the hunt from iteration {outage['from_iteration']}" in output
     assert "the whole run" in output  # the bag still rebuilds the world's trace
+
+
+class EndedProcess:
+    """A process of a fake supervisor that has ended with ``code``."""
+
+    def __init__(self, pid: int, code: int) -> None:
+        self.pid, self.code = pid, code
+
+    def poll(self) -> int:
+        return self.code
+
+
+class FakeSupervisor:
+    def __init__(self, **codes: int) -> None:
+        self.procs = {label: EndedProcess(100 + i, code)
+                      for i, (label, code) in enumerate(codes.items())}
+        self.log_dir = Path("/nowhere")
+
+    def ended(self) -> list[str]:
+        return list(self.procs)
+
+
+@pytest.mark.parametrize("hunt_over", [False, True])
+def test_an_end_with_exit_code_0_before_the_hunt_is_an_end_before_the_hunt(capsys, hunt_over):
+    # A SIGTERM ends a node cleanly, with exit code 0 (kill -TERM <pid>): before the hunt
+    # is over (the world has written no summary yet), that is an end the policy acts on.
+    policy = ExitPolicy("respawn")
+    exits = Exits(FakeSupervisor(robot_2=0), policy, lambda: hunt_over)
+    assert exits.handle(6.0) is False
+    err = capsys.readouterr().err
+    if hunt_over:  # it heard the hunt is over: a normal end
+        assert err == "" and policy.exits == []
+    else:
+        assert "robot_2 ended before the hunt did (exit code 0, after 6.0 s); respawning it " \
+            "in 1 s" in err
+        assert [e.action for e in policy.exits] == ["respawn"]
 
 
 def test_a_respawned_hunter_comes_back_and_gets_a_role_again(tmp_path):

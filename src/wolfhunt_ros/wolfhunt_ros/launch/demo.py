@@ -316,7 +316,10 @@ def _supervise(supervisor: Supervisor, args: argparse.Namespace, scenario: Scena
     previous = {s: signal.signal(s, on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
     outcome = EXIT_INCOMPLETE
     started = time.monotonic()
-    exits = Exits(supervisor, policy)
+    # The world writes its summary before the final status that ends the others' runs;
+    # with another world, a node ends its run only on that world's status.
+    summary = out / "summary.json"
+    exits = Exits(supervisor, policy, lambda: args.no_world or summary.is_file())
     try:
         if args.view:
             url = _start_view(supervisor, args.view_port, started + args.timeout)

@@ -13,7 +13,7 @@ import subprocess
 import sys
 import time
 from collections import Counter
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -169,18 +169,21 @@ class ExitPolicy:
 class Exits:
     """The nodes' ends during a run, handled as the ``--on-node-exit`` policy says."""
 
-    def __init__(self, supervisor: Supervisor, policy: ExitPolicy) -> None:
+    def __init__(self, supervisor: Supervisor, policy: ExitPolicy,
+                 hunt_over: Callable[[], bool]) -> None:
         self.supervisor = supervisor
         self.policy = policy
+        self.hunt_over = hunt_over
         self.handled: set[int] = set()  # pids whose end was dealt with
         self.respawns: list[NodeExit] = []
 
     def handle(self, now: float) -> bool:
         """Deal with the nodes that ended since the last call; tell whether to stop.
 
-        Nodes end by themselves (code 0) once they hear the hunt is over; any other end,
-        or a recorder gone before the world, goes to the policy. ``now``: seconds into
-        the run.
+        Nodes end by themselves (code 0) once they hear the hunt is over; any end before
+        ``hunt_over()`` says so, whatever its exit code (a SIGTERM ends a node with 0), or
+        a recorder gone before the world, goes to the policy. ``now``: seconds into the
+        run.
         """
         procs = self.supervisor.procs
         stop = False
@@ -190,7 +193,7 @@ class Exits:
             if label == "world" or proc.pid in self.handled or code is None:
                 continue
             self.handled.add(proc.pid)
-            if code == 0 and label != RECORDER:
+            if code == 0 and label != RECORDER and self.hunt_over():
                 continue
             event = self.policy.on_exit(label, code, now)
             print(f"run_demo: {_exit_line(event, self.policy, self.supervisor)}",
