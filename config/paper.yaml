@@ -1,7 +1,7 @@
 # The paper's scenario (Hamed, Hamlich et al., Tables 1-2): a 20 x 20 workspace, four
 # robots (one antagonist), six obstacles of radius 0.7, the prey starting at (9, 11.5).
 # The algorithm's parameters are not given in the paper: every section below may be left
-# out, and then takes the defaults documented in the README's parameter table.
+# out, and then takes the defaults documented in docs/parameters.md (its scenario table).
 workspace: {x_min: 0.0, x_max: 20.0, y_min: 0.0, y_max: 20.0}
 target: {start: [9.0, 11.5], max_step: 1.0}
 robots:

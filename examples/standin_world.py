@@ -160,7 +160,7 @@ def reflect(value: float, low: float, high: float) -> float:
 
 def main() -> int:
     """Run the world until capture or ``--max-seconds``; print the result."""
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(allow_abbrev=False, description=__doc__.splitlines()[0])
     parser.add_argument("--config", required=True, help="the scenario YAML")
     parser.add_argument("--seed", type=int, default=0, help="the prey's random seed")
     parser.add_argument("--rate", type=float, default=10.0, help="physics rate in Hz")

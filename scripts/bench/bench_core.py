@@ -96,7 +96,7 @@ def overhead_floor() -> dict[str, float]:
 
 def main() -> None:
     """Run the benchmark and print its tables."""
-    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser = argparse.ArgumentParser(allow_abbrev=False, description=__doc__.split("\n")[0])
     parser.add_argument("--iterations", type=int, default=50,
                         help="iterations timed per cell (default 50)")
     parser.add_argument("--runs", type=int, default=100,

@@ -48,7 +48,7 @@ def demo_phases(output: str) -> dict[str, float]:
 
 def main() -> None:
     """Run the demos and the headless runs; print the profile."""
-    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser = argparse.ArgumentParser(allow_abbrev=False, description=__doc__.split("\n")[0])
     parser.add_argument("--runs", type=int, default=3, help="demos and headless runs (3)")
     parser.add_argument("--quick", action="store_true", help="one of each")
     parser.add_argument("--out", default="bench_demo.json", help="JSON results file")

@@ -259,7 +259,7 @@ def hunter_figures(processes: dict[str, Any]) -> dict[str, float]:
 
 def main() -> None:
     """Run the three measurements and print their tables."""
-    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser = argparse.ArgumentParser(allow_abbrev=False, description=__doc__.split("\n")[0])
     parser.add_argument("--pong", action="store_true", help=argparse.SUPPRESS)
     parser.add_argument("--rtt-samples", type=int, default=2000,
                         help="round trips timed (default 2000)")

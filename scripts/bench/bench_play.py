@@ -117,7 +117,7 @@ def compare(recorded: Path, played: Path, rate: float) -> dict[str, Any]:
 
 def main() -> int:
     """Record, play, record again, compare; print the table."""
-    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser = argparse.ArgumentParser(allow_abbrev=False, description=__doc__.split("\n")[0])
     parser.add_argument("--iterations", type=int, default=20,
                         help="iterations of the real-time hunt (default 20: 20 s)")
     parser.add_argument("--rate", type=float, default=1.0, help="play-back rate (default 1)")

@@ -101,7 +101,7 @@ def figures(runs: list[dict[str, Any]]) -> dict[str, Any]:
 
 def main() -> None:
     """Run both worlds and print their figures side by side."""
-    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser = argparse.ArgumentParser(allow_abbrev=False, description=__doc__.split("\n")[0])
     parser.add_argument("--runs", type=int, default=30, help="runs per world (default 30)")
     parser.add_argument("--jobs", type=int, default=3, help="hunts at once (default 3)")
     parser.add_argument("--first-domain", type=int, default=60,

@@ -110,7 +110,7 @@ def lost_messages(bag: Path) -> dict[str, int]:
 
 def main() -> None:
     """Run both soaks and print their figures."""
-    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser = argparse.ArgumentParser(allow_abbrev=False, description=__doc__.split("\n")[0])
     parser.add_argument("--iterations", type=int, default=20_000,
                         help="lockstep iterations (default 20000)")
     parser.add_argument("--realtime-seconds", type=float, default=600.0,

@@ -75,7 +75,7 @@ def stress(quick: bool) -> dict[tuple[str, str], dict[str, float]]:
 
 def main() -> int:
     """Run the stress and print its counts; 1 if any run had a contact."""
-    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser = argparse.ArgumentParser(allow_abbrev=False, description=__doc__.split("\n")[0])
     parser.add_argument("--quick", action="store_true",
                         help="16 hunters and two dense scenes, 30 iterations (the tests)")
     parser.add_argument("--out", help="also write the counts here (JSON)")

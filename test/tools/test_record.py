@@ -150,7 +150,7 @@ def test_a_stopped_recorder_closes_its_bag_with_every_message(ros_context, ros_n
                                                               ros_executor, tmp_path):
     bag = tmp_path / "bag"
     output = record_then_signal(ros_context, ros_node, ros_executor, bag, signal.SIGTERM)
-    assert f"{PUBLISHED} messages on 1 topics, bag closed" in output
+    assert f"{PUBLISHED} messages on 1 topic, bag closed" in output
     xs = [m.msg.position.x for m in read_bag(bag)]
     assert xs == [float(i) for i in range(PUBLISHED)]
 

@@ -55,6 +55,11 @@ def add_hunt_options(parser: argparse.ArgumentParser, extra_prey: str = "") -> N
                         "prey.speed_ratio)")
 
 
+def counted(count: int, noun: str) -> str:
+    """``1 topic``, ``2 topics``: a count with its noun, singular for one."""
+    return f"{count} {noun}" if count == 1 else f"{count} {noun}s"
+
+
 def _number(value: object) -> str:
     return f"{value:.3f}" if isinstance(value, float) else "n/a"
 

@@ -45,6 +45,7 @@ from ..cli import (
     HELP_WIDTH,
     PREY_MOTIONS,
     add_hunt_options,
+    counted,
     result_line,
     strategies_help,
 )
@@ -101,7 +102,7 @@ class ViewFailed(Exception):
 
 def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
-        prog="run_demo.sh", description=textwrap.fill(
+        allow_abbrev=False, prog="run_demo.sh", description=textwrap.fill(
             "Run a hunt as a ROS 2 node graph of separate processes (world, coordinator, "
             "one hunter per robot).", HELP_WIDTH),
         epilog=strategies_help(), formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -457,7 +458,8 @@ def _report_bag(path: Path, trace_path: Path | None) -> bool:
     except BagError as exc:
         print(f"run_demo: bag: {exc}", file=sys.stderr)
         return False
-    print(f"run_demo: bag: {sum(counts.values())} messages on {len(counts)} topics in {path}"
+    print(f"run_demo: bag: {counted(sum(counts.values()), 'message')} on "
+          f"{counted(len(counts), 'topic')} in {path}"
           + (", the whole run" if trace_path is not None else ""))
     return True
 

@@ -235,8 +235,8 @@ def summarize_experiment(specs: Sequence[SetSpec], strategies: Sequence[str],
 
 def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
-        prog="wolfhunt-experiments", description="Run many headless hunts with several "
-        "strategies side by side; write runs.csv, summary.json and figures.")
+        allow_abbrev=False, prog="wolfhunt-experiments", description="Run many headless hunts "
+        "with several strategies side by side; write runs.csv, summary.json and figures.")
     parser.add_argument("--out", required=True, help="output folder (new or empty)")
     parser.add_argument("--preset", choices=sorted(PRESETS), help="a predefined set of "
                         "experiments (results: the measurement of docs/results.md; "

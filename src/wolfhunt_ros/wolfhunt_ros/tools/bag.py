@@ -36,7 +36,7 @@ from rclpy.utilities import remove_ros_args
 from rosbags.interfaces import Qos, QosDurability, QosReliability
 from std_msgs.msg import String
 
-from ..cli import EXIT_BAD_INPUT, EXIT_INCOMPLETE
+from ..cli import EXIT_BAD_INPUT, EXIT_INCOMPLETE, counted
 from ..graph.support import (
     StopSignal,
     flush_publishers,
@@ -170,12 +170,14 @@ class PlayerNode(Node):
 
 def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
-        prog="wolfhunt-bag",
+        allow_abbrev=False, prog="wolfhunt-bag",
         description="Tell what a rosbag2 bag holds, or play it back onto its topics.")
     commands = parser.add_subparsers(dest="command", required=True, metavar="{info,play}")
-    info = commands.add_parser("info", help="what a bag holds, and whether it is complete")
+    info = commands.add_parser("info", allow_abbrev=False,
+                               help="what a bag holds, and whether it is complete")
     info.add_argument("bag", metavar="BAG", help="a bag folder")
-    play = commands.add_parser("play", help="publish a bag's messages again, at its pace")
+    play = commands.add_parser("play", allow_abbrev=False,
+                               help="publish a bag's messages again, at its pace")
     play.add_argument("bag", metavar="BAG", help="a bag folder")
     play.add_argument("--rate", type=float, default=1.0,
                       help="pace factor: 2 plays twice as fast (default 1)")
@@ -230,7 +232,7 @@ def _play(args: argparse.Namespace, summary: BagSummary, all_args: list[str]) ->
         print(f"wolfhunt-bag: warning: {summary.path} is incomplete: {unindexed_note(summary)}",
               file=sys.stderr)
     count = sum(t.count for t in topics.values())
-    print(f"wolfhunt-bag: playing {count} messages on {len(topics)} topics "
+    print(f"wolfhunt-bag: playing {counted(count, 'message')} on {counted(len(topics), 'topic')} "
           f"({_seconds(summary.duration_ns)} s recorded) at rate {args.rate:g}"
           + (", in a loop" if args.loop else ""), flush=True)
     stop = StopSignal().catch()

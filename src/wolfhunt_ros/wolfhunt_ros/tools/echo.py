@@ -91,7 +91,8 @@ class EchoNode(Node):
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point; returns the exit code."""
     all_args = list(sys.argv if argv is None else ["wolfhunt-echo", *argv])
-    parser = argparse.ArgumentParser(prog="wolfhunt-echo", description=__doc__.split("\n")[0])
+    parser = argparse.ArgumentParser(allow_abbrev=False, prog="wolfhunt-echo",
+                                     description=__doc__.split("\n")[0])
     parser.add_argument("topic", help="topic name, e.g. /robot_1/pose")
     parser.add_argument("type", nargs="?", help="message type, e.g. geometry_msgs/msg/Pose "
                         "(default: the publishers' type)")

@@ -452,7 +452,8 @@ def load_input(path: Path, config: str | None) -> tuple[Hunt, Scenario, Path, in
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point; returns the exit code (1: unreadable or incomplete bag, 2: bad input)."""
-    parser = argparse.ArgumentParser(prog="wolfhunt-plot", description=__doc__.split("\n")[0])
+    parser = argparse.ArgumentParser(allow_abbrev=False, prog="wolfhunt-plot",
+                                     description=__doc__.split("\n")[0])
     parser.add_argument("input", help="a bag folder, a trace (.jsonl) or a run folder")
     parser.add_argument("-o", "--out", help="folder for the figures (default: plots/ beside "
                         "the bag or the trace)")

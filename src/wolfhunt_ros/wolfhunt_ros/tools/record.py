@@ -44,6 +44,7 @@ from rosbags.interfaces import (
 )
 from std_msgs.msg import String
 
+from ..cli import counted
 from ..graph.support import StopSignal, spin_while, topic_name_problem, topic_qos
 from ..graph.topics import RECORDER_READY
 from .bagfile import BagError, BagWriter
@@ -153,7 +154,8 @@ class RecorderNode(RawTopicsNode):
 
 def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
-        prog="wolfhunt-record", description="Record topics to a rosbag2 bag (MCAP storage).")
+        allow_abbrev=False, prog="wolfhunt-record",
+        description="Record topics to a rosbag2 bag (MCAP storage).")
     parser.add_argument("topics", nargs="*", metavar="TOPIC", help="topics to record")
     parser.add_argument("-a", "--all", action="store_true", help="record every topic")
     parser.add_argument("-o", "--output", help="bag folder to create (default: "
@@ -199,7 +201,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     finally:
         bag.close()
         rclpy.try_shutdown()
-    print(f"wolfhunt-record: {sum(bag.counts.values())} messages on {len(bag.counts)} topics, "
+    print(f"wolfhunt-record: {counted(sum(bag.counts.values()), 'message')} on "
+          f"{counted(len(bag.counts), 'topic')}, "
           f"bag closed: {bag.path}", flush=True)
     return 0
 

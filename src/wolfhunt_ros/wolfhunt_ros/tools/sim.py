@@ -15,7 +15,7 @@ from ..core.io import write_json, write_jsonl
 
 def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
-        prog="wolfhunt-sim", description=textwrap.fill(
+        allow_abbrev=False, prog="wolfhunt-sim", description=textwrap.fill(
             "Run one multi-robot hunt headless (wolf swarm roles + artificial potential "
             "field) and print its result.", HELP_WIDTH),
         epilog=strategies_help(), formatter_class=argparse.RawDescriptionHelpFormatter)

@@ -85,8 +85,8 @@ class ViewNode(RawTopicsNode):
 
 def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
-        prog="wolfhunt-view", description="Serve a running hunt to Foxglove or Lichtblick "
-        "(Foxglove WebSocket protocol).")
+        allow_abbrev=False, prog="wolfhunt-view", description="Serve a running hunt to Foxglove "
+        "or Lichtblick (Foxglove WebSocket protocol).")
     parser.add_argument("--host", default=DEFAULT_HOST,
                         help=f"address to serve on (default {DEFAULT_HOST}: this machine only; "
                         "0.0.0.0 for every interface)")
