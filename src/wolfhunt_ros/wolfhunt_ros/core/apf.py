@@ -201,7 +201,8 @@ def repulsive_force(
     return np.array([row[:2] for row in rows], dtype=np.float64).reshape(len(rows), 2)
 
 
-def _saturated(vx: float, vy: float, max_speed: float) -> tuple[float, float]:
+def saturated_row(vx: float, vy: float, max_speed: float) -> tuple[float, float]:
+    """One velocity scaled down to ``max_speed`` when faster, its direction kept."""
     speed = math.sqrt(vx * vx + vy * vy)
     if speed > max_speed:
         scale = max_speed / speed
@@ -213,7 +214,7 @@ def saturate(velocity: Array, max_speed: float | Array) -> Array:
     """Velocity saturation: scale each row down to its ``max_speed`` when faster."""
     limits = (max_speed.tolist() if isinstance(max_speed, np.ndarray)
               else [max_speed] * velocity.shape[0])
-    return np.array([_saturated(vx, vy, limit) for (vx, vy), limit
+    return np.array([saturated_row(vx, vy, limit) for (vx, vy), limit
                      in zip(velocity.tolist(), limits, strict=True)],
                     dtype=np.float64).reshape(velocity.shape)
 
@@ -311,5 +312,5 @@ def apf_velocity(
     velocities: list[float] = []  # flat: NumPy builds an array from it faster than from rows
     for fx, fy, limit in _commands(positions, virtual_targets, self_indices, robot_positions,
                                    obstacles, params, robot_radius, max_speed, dt):
-        velocities += _saturated(fx, fy, limit)
+        velocities += saturated_row(fx, fy, limit)
     return np.array(velocities, dtype=np.float64).reshape(-1, 2)

@@ -65,7 +65,7 @@ from typing import ClassVar
 
 import numpy as np
 
-from .apf import saturate
+from .apf import saturate, saturated_row
 from .scenario import DIFF_DRIVE, HOLONOMIC, RobotParams, Scenario, Workspace
 from .types import Array
 
@@ -266,12 +266,10 @@ class Holonomic(Drive):
 
     def _limited(self, first: float, second: float,
                  robot: RobotParams) -> tuple[float, float] | None:
-        """The velocity scaled down to ``v_max`` when faster, its direction kept."""
-        speed = math.sqrt(first * first + second * second)
-        if speed <= robot.max_speed * (1.0 + LIMIT_TOLERANCE):
+        """The velocity scaled down to ``v_max`` (:func:`~.apf.saturated_row`) when faster."""
+        if math.sqrt(first * first + second * second) <= robot.max_speed * (1.0 + LIMIT_TOLERANCE):
             return None
-        scale = robot.max_speed / speed
-        return first * scale, second * scale
+        return saturated_row(first, second, robot.max_speed)
 
 
 class DiffDrive(Drive):
