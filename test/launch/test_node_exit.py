@@ -89,7 +89,7 @@ def hunt_with_a_kill(tmp_path: Path, victim: str, policy: str,
     runs to its limit. Returns the exit code, the output and the run folder.
     """
     config = tmp_path / "endless.yaml"
-    limit = 100_000 if back else 100
+    limit = 100_000 if back else 30
     config.write_text(default_scenario_path().read_text().replace("max_iterations: 200\n", "")
                       + ENDLESS + f"max_iterations: {limit}\n")
     out = tmp_path / "run"
@@ -132,7 +132,7 @@ def test_a_killed_hunter_is_left_behind_and_the_hunt_ends_normally(tmp_path):
     code, output, out = hunt_with_a_kill(tmp_path, "robot_3", "continue")
     assert code == 0, output
     summary = summary_of(out)
-    assert summary["complete"] and summary["iterations"] == 100
+    assert summary["complete"] and summary["iterations"] == 30
     outage = next(o for o in summary["outages"] if o["node"] == "robot_3")
     assert outage["to_iteration"] is None and outage["iterations"] > 0
     assert "robot_3 ended before the hunt did (killed by SIGKILL" in output

@@ -1,16 +1,21 @@
 """The benchmarks cannot rot: ``scripts/bench.sh --quick`` runs every one of them.
 
-Nothing it measures is asserted (a slow machine makes it slower, never red): it must run
-every benchmark to its end and say, for every target, what it measured.
+No figure of time it measures is asserted (a slow machine makes it slower, never red): it
+must run every benchmark to its end and say, for every target, what it measured. What does
+not depend on the machine is asserted here, so that the quick runs are made once: the crowd
+stress counts no contact (both drives, every strategy with the repulsion), and a played bag
+recorded again holds the same messages in the same order.
 """
 
 from __future__ import annotations
 
+import json
 import os
 import subprocess
 from pathlib import Path
 
 from ros_testing import reserved_domain_id
+from wolfhunt_ros.core.strategy import STRATEGIES
 
 REPO = Path(__file__).resolve().parents[2]
 #: Generous for a loaded 2-core machine (about a minute when idle).
@@ -30,3 +35,12 @@ def test_every_benchmark_runs_in_its_quick_mode(tmp_path):
     assert (tmp_path / "soak" / "soak.json").is_file()
     verdicts = [line for line in result.stdout.splitlines() if line.startswith("  [")]
     assert len(verdicts) == 10 and not any("not run" in v for v in verdicts), verdicts
+    crowd = json.loads((tmp_path / "crowd.json").read_text())
+    # converge 16 and dense 16-32, each on both drives, every strategy with the repulsion
+    assert [(g["scenes"].split()[0], g["drive"]) for g in crowd["groups"]] == [
+        ("converge", "holonomic"), ("converge", "diff_drive"), ("dense", "holonomic"),
+        ("dense", "diff_drive")]
+    assert crowd["runs"] == len([s for s in STRATEGIES.values() if s.repulsion]) * 2 * 3
+    assert crowd["contacts"] == 0 and all(g["contacts"] == 0 for g in crowd["groups"])
+    play = json.loads((tmp_path / "play" / "play.json").read_text())
+    assert play["same_in_order"] is True

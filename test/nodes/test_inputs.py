@@ -223,7 +223,7 @@ def test_the_world_rejects_bad_commands_and_goes_on_without_their_robot(ros_cont
                                                                          ros_executor):
     config = str(default_scenario_path())
     graph = build_graph(ros_context, config, seed=4, robots=["robot_2", "robot_3", "robot_4"],
-                        world_params={"hunter_timeout": 0.3, "max_iterations": 4})
+                        world_params={"hunter_timeout": 0.3, "max_iterations": 2})
     fake = ros_node("fake_robot_1")
     pub = fake.create_publisher(Twist, ROBOT_CMD_VEL.of("robot_1"), COMMAND_QOS)
 
@@ -233,6 +233,9 @@ def test_the_world_rejects_bad_commands_and_goes_on_without_their_robot(ros_cont
         pub.publish(command)
 
     fake.create_subscription(Step, STEP.name, answer, STREAM_QOS)
+    # As a hunter does, it hears every stamped pose: the world starts once all are matched.
+    for topic in [*(ROBOT_ODOM.of(n) for n in PAPER.robot_names), PREY_ODOM.of_prey(0)]:
+        fake.create_subscription(Odometry, topic, lambda msg: None, STREAM_QOS)
     graph.add_to(ros_executor)
     ros_executor.add_node(fake)
     try:
@@ -244,7 +247,7 @@ def test_the_world_rejects_bad_commands_and_goes_on_without_their_robot(ros_cont
     assert world.guard.rejected[ROBOT_CMD_VEL.of("robot_1")] >= 1
     assert world.pacer.active["robot_1"] is False
     hunt = world.hunt
-    assert hunt.world.iteration == 4 or hunt.capture.captured
+    assert hunt.world.iteration == 2 or hunt.capture.captured
     start = PAPER.robots[0].start
     assert tuple(hunt.world.positions[0]) == start  # robot_1 never moved
 

@@ -14,7 +14,7 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
 
-from ros_testing import reserved_domain_id, spin_until
+from ros_testing import spin_until
 from wolfhunt_ros.graph.support import CLOCK_QOS, LATCHED_QOS, STREAM_QOS
 from wolfhunt_ros.tools.bag import qos_label
 from wolfhunt_ros.tools.bagfile import BagWriter, messages_by_topic, summarise_bag
@@ -22,7 +22,6 @@ from wolfhunt_ros.tools.record import RecorderNode, qos_offer
 
 #: Bounded waits, generous for a loaded 2-core machine.
 WAIT_SEC = 120.0
-BENCH = Path(__file__).resolve().parents[2] / "scripts" / "bench" / "bench_play.py"
 #: The graph's kinds of topic: a stream, a latched one, /clock (best effort), markers.
 TOPICS = {
     "/test/pose": ("geometry_msgs/msg/Pose", STREAM_QOS),
@@ -151,14 +150,3 @@ def test_a_looped_selection_repeats_in_order_until_stopped(ros_context, ros_exec
     assert set(got) == {"/test/pose"} and len(got["/test/pose"]) > 2 * len(poses)
     loops = poses * (len(got["/test/pose"]) // len(poses) + 1)
     assert got["/test/pose"] == loops[:len(got["/test/pose"])]
-
-
-def test_the_fidelity_benchmark_runs_in_its_quick_mode(tmp_path):
-    with reserved_domain_id() as domain_id:
-        result = subprocess.run(
-            [sys.executable, str(BENCH), "--quick", "--out", str(tmp_path / "bench")],
-            env={**os.environ, "ROS_DOMAIN_ID": str(domain_id)}, capture_output=True,
-            text=True, timeout=3 * WAIT_SEC)
-    assert result.returncode == 0, result.stdout + result.stderr
-    assert "same messages, same order per topic: yes" in result.stdout
-    assert (tmp_path / "bench" / "play.json").is_file()

@@ -52,7 +52,9 @@ def test_distances_of_a_hand_made_trace(paper):
 def test_every_figure_renders_at_its_size_without_a_display(tmp_path, paper, hunt_trace,
                                                              monkeypatch):
     monkeypatch.delenv("DISPLAY", raising=False)
-    written = plot.render_all(plot.Hunt.from_trace(hunt_trace, paper), paper, tmp_path, 1)
+    # The first iterations: the animation's frames cost the most, and a few are enough.
+    trace = hunt_trace[:4]
+    written = plot.render_all(plot.Hunt.from_trace(trace, paper), paper, tmp_path, 1)
     names = {p.name for p in written}
     assert names == {"trajectories.png", "best_cost.png", "distance_to_prey.png",
                      "distance_to_obstacles.png", "roles.png", "hunt.png", "hunt.gif"}
@@ -60,7 +62,7 @@ def test_every_figure_renders_at_its_size_without_a_display(tmp_path, paper, hun
         with Image.open(path) as image:
             if path.name == "hunt.gif":
                 assert image.size == GIF_SIZE
-                assert image.n_frames == len(hunt_trace)
+                assert image.n_frames == len(trace)
             elif path.name == "hunt.png":
                 assert image.size == SUMMARY_SIZE
             else:
@@ -149,9 +151,10 @@ def test_diff_drive_robots_are_drawn_as_arrows_along_their_headings(tmp_path, pa
     np.testing.assert_allclose(start.U, np.cos(hunt.headings[0]))
     np.testing.assert_allclose(start.V, np.sin(hunt.headings[0]))
     plot.plt.close(fig)
-    written = plot.render_all(hunt, scenario, tmp_path, 0)
-    with Image.open(next(p for p in written if p.name == "hunt.gif")) as image:
-        assert image.size == GIF_SIZE and image.n_frames == len(trace)
+    # The animation draws the arrows too: its first frames are enough.
+    start = plot.Hunt.from_trace(trace[:3], scenario)
+    with Image.open(plot.animate(start, scenario, tmp_path / "hunt.gif")) as image:
+        assert image.size == GIF_SIZE and image.n_frames == 3
 
 
 def two_prey_line(iteration, robot, prey, targets, caught):
