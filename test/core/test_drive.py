@@ -10,6 +10,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from wolfhunt_ros.core.apf import accelerated_row
 from wolfhunt_ros.core.config import (
     default_scenario_path,
     load_scenario,
@@ -286,16 +287,56 @@ def test_hunters_alone_with_twists_reproduce_the_headless_hunt_bit_for_bit(drive
 
 
 def test_every_command_is_taken_within_the_robots_limits():
-    robot = PAPER.robot  # v_max 2 units/s, ω_max 10 rad/s
+    robot = PAPER.robot  # v_max 2 units/s, ω_max 10 rad/s, a_max 20 units/s² (2 per step)
+    rest = np.zeros((3, 2))
     commands = arr([30.0, 40.0], [1.2, 1.6], [2.0 * (1 + 1e-12), 0.0])
-    limited, saturated = Holonomic().limit(commands, robot)
+    limited, saturated = Holonomic().limit(commands, robot, rest, 0.1)
     assert limited.tolist() == [[1.2, 1.6], [1.2, 1.6], [2.0 * (1 + 1e-12), 0.0]]
     assert saturated == [True, False, False]  # rounding past v_max is no saturation
     within = arr([1.0, 0.5])
-    assert Holonomic().limit(within, robot)[0] is within  # unchanged: the very array
-    limited, saturated = DiffDrive().limit(arr([5.0, -20.0], [-3.0, 4.0], [1.0, 9.0]), robot)
+    assert Holonomic().limit(within, robot, rest[:1], 0.1)[0] is within  # the very array
+    limited, saturated = DiffDrive().limit(arr([5.0, -20.0], [-3.0, 4.0], [1.0, 9.0]), robot,
+                                           rest, 0.1)
     assert limited.tolist() == [[2.0, -10.0], [-2.0, 4.0], [1.0, 9.0]]
     assert saturated == [True, True, False]
+
+
+def test_d5_the_world_takes_a_velocity_change_of_at_most_a_max_dt():
+    robot = PAPER.robot  # a_max·dt = 20 x 0.1 = 2 units/s per step
+    previous = arr([2.0, 0.0], [2.0, 0.0], [2.0, 0.0])
+    # (-2, 0) from (2, 0): a change of 4, cut to 2 along it: (0, 0). (0, 2): a change of
+    # (-2, 2), |.| = 2√2, scaled by 1/√2: (2 - √2, √2). (1, 1): a change of √2, taken.
+    limited, saturated = Holonomic().limit(arr([-2.0, 0.0], [0.0, 2.0], [1.0, 1.0]), robot,
+                                           previous, 0.1)
+    assert limited.ravel().tolist() == pytest.approx(
+        [0.0, 0.0, 2.0 - math.sqrt(2.0), math.sqrt(2.0), 1.0, 1.0], abs=1e-15)
+    assert saturated == [True, True, False]
+    # diff_drive: v from 2 to -2 is cut to 2 - 2 = 0; the turn rate is not (no ω limit here).
+    limited, saturated = DiffDrive().limit(arr([-2.0, 3.0], [0.5, -3.0]), robot,
+                                           arr([2.0, 0.0], [2.0, 0.0]), 0.1)
+    assert limited.tolist() == [[0.0, 3.0], [0.5, -3.0]]
+    assert saturated == [True, False]
+
+
+def test_d5_d6_the_controller_plans_within_the_acceleration_and_the_guard():
+    robot = PAPER.robot
+    # accelerated_row: (3, 4) from rest with a change of at most 2.5: half of it, (1.5, 2).
+    assert accelerated_row(3.0, 4.0, 0.0, 0.0, 2.5) == (1.5, 2.0)
+    # A force (-10, 0) under the guard's cap 0.5 from (2, 0): saturated to (-0.5, 0), a
+    # change of 2.5 cut to 2: (0, 0), within the cap.
+    command = Holonomic().command(arr([-10.0, 0.0]), np.array([0.5]), None, robot,
+                                  arr([2.0, 0.0]), 2.0)
+    assert command.tolist() == [[0.0, 0.0]]
+    # A change of at most 0.5 (a_max·dt < v_max) from (2, 0) toward a stop gets (1.5, 0):
+    # beyond the cap 1, so D6 takes it down to (1, 0): the guard wins.
+    command = Holonomic().command(arr([0.0, 0.0]), np.array([1.0]), None, robot,
+                                  arr([2.0, 0.0]), 0.5)
+    assert command.tolist() == [[1.0, 0.0]]
+    # diff_drive facing +x: u = (-2, 0) asks v = -2; from v⁻ = 2 with a change of at most 2,
+    # v = 0 (D5); ω = 0.
+    command = DiffDrive().command(arr([-2.0, 0.0]), np.array([2.0]), facing(0.0), robot,
+                                  arr([2.0, 0.0]), 2.0)
+    assert command.tolist() == [[0.0, 0.0]]
 
 
 def test_the_world_counts_the_commands_it_saturated_per_robot():

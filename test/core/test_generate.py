@@ -2,13 +2,20 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from wolfhunt_ros.core.config import scenario_from_dict, scenario_to_dict
+from wolfhunt_ros.core.config import (
+    default_scenario_path,
+    load_scenario,
+    scenario_from_dict,
+    scenario_to_dict,
+)
 from wolfhunt_ros.core.generate import random_scenario
+from wolfhunt_ros.core.scenario import PARAM_SECTIONS, RobotParams, SensingParams
 
 
 @settings(max_examples=60)
@@ -42,3 +49,14 @@ def test_same_seed_same_scene_and_the_obstacles_do_not_depend_on_the_robots():
     assert random_scenario(7, 4, (6, 12)) == random_scenario(7, 4, (6, 12))
     assert random_scenario(7, 4, (6, 12)) != random_scenario(8, 4, (6, 12))
     assert random_scenario(7, 4, (6, 12)).obstacles == random_scenario(7, 8, (6, 12)).obstacles
+
+
+def test_a_random_scene_keeps_every_parameter_section_of_its_base():
+    base = dataclasses.replace(load_scenario(default_scenario_path()), strategy="encircle",
+                               sensing=SensingParams(pose_delay=0.2),
+                               robot=RobotParams(drive="diff_drive", max_accel=5.0))
+    scene = random_scenario(3, 5, (6, 8), base=base)
+    for name in PARAM_SECTIONS:
+        if name != "wsa":  # its antagonism is fitted to the robot count
+            assert getattr(scene, name) == getattr(base, name), name
+    assert (scene.strategy, scene.max_iterations) == (base.strategy, base.max_iterations)

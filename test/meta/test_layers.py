@@ -39,6 +39,7 @@ LAYERS = [
     "io",
     "apf",
     "drive",
+    "sensing",
     "wsa",
     "packs",
     "pacing",

@@ -230,3 +230,37 @@ def test_lockstep_fast_evaders_and_per_step_steering_reproduce_the_core(ros_cont
     expected = run(load_scenario(config), 5)
     assert trace == expected.trace
     assert summary == expected.summary
+
+
+SENSING = {"pose_noise": 0.05, "yaw_noise": 0.05, "pose_delay": 0.1, "pose_drop": 0.1}
+
+
+@pytest.mark.parametrize(("drive", "strategy"), [("holonomic", "paper"),
+                                                 ("diff_drive", "encircle")])
+def test_lockstep_graph_with_noisy_late_and_lost_poses_reproduces_the_core(ros_context,
+                                                                            tmp_path, drive,
+                                                                            strategy):
+    # The world publishes what the team sees (eqs. S1-S4); the trace stays the truth's.
+    scenario = with_drive(with_hunt_overrides(load_scenario(default_scenario_path()),
+                                              strategy, None, None), drive)
+    data = scenario_to_dict(scenario)
+    data["max_iterations"], data["sensing"] = 30, SENSING
+    config = tmp_path / "sensing.yaml"
+    config.write_text(yaml.safe_dump(data))
+    trace, summary, _ = hunt(ros_context, config, 3, tmp_path)
+    expected = run(load_scenario(config), 3)
+    assert trace == expected.trace
+    assert summary == expected.summary
+    ideal = run(dataclasses.replace(load_scenario(config), sensing=type(scenario.sensing)()), 3)
+    assert trace != ideal.trace  # the hunters saw something else than the truth
+
+
+def test_real_time_graph_with_lost_poses_hunts_on(ros_context, tmp_path):
+    data = scenario_to_dict(load_scenario(default_scenario_path()))
+    data["sensing"] = {"pose_drop": 0.3, "pose_delay": 0.1}
+    config = tmp_path / "lossy.yaml"
+    config.write_text(yaml.safe_dump(data))
+    trace, summary, _ = hunt(ros_context, config, 0, tmp_path, mode="realtime",
+                             max_iterations=4)
+    assert summary["complete"] and summary["collisions"] == 0
+    assert all(length > 0.0 for length in summary["path_length"].values())

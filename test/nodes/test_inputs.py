@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import math
 
 import numpy as np
@@ -283,7 +284,8 @@ def test_a_hunter_answers_only_once_the_world_hears_its_commands(ros_context, ro
 def test_the_world_saturates_a_foreign_nodes_command_to_the_robots_limits(ros_context,
                                                                           ros_node,
                                                                           ros_executor):
-    # Real time, as in the trial of issue 28: another node sends robot_1 50 units/s.
+    # Real time, as in the trial of issue 28: another node sends robot_1 50 units/s, back
+    # and forth (the sign flips at each message), and watches robot_1's odometry.
     config = str(default_scenario_path())
     graph = build_graph(ros_context, config, seed=4, robots=["robot_2", "robot_3", "robot_4"],
                         world_params={"mode": "realtime", "max_iterations": 3})
@@ -291,7 +293,17 @@ def test_the_world_saturates_a_foreign_nodes_command_to_the_robots_limits(ros_co
     pub = intruder.create_publisher(Twist, ROBOT_CMD_VEL.of("robot_1"), COMMAND_QOS)
     command = Twist()
     command.linear.x = 50.0
-    intruder.create_timer(0.02, lambda: pub.publish(command))
+
+    def send() -> None:
+        command.linear.x = -command.linear.x
+        pub.publish(command)
+    intruder.create_timer(0.02, send)
+    velocities: dict[int, tuple[float, float]] = {}  # robot_1's twist, by odometry stamp
+
+    def on_odom(msg: Odometry) -> None:
+        stamp = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
+        velocities[stamp] = (msg.twist.twist.linear.x, msg.twist.twist.linear.y)
+    intruder.create_subscription(Odometry, ROBOT_ODOM.of("robot_1"), on_odom, STREAM_QOS)
     graph.add_to(ros_executor)
     ros_executor.add_node(intruder)
     try:
@@ -306,3 +318,13 @@ def test_the_world_saturates_a_foreign_nodes_command_to_the_robots_limits(ros_co
     # Each step of robot_1 is at most v_max x dt long: 0.2 units, not 50 x 0.1 = 5.
     step = PAPER.robot.max_speed * PAPER.control_period
     assert 0.0 < summary["path_length"]["robot_1"] <= world.step * step * (1 + 1e-9)
+    # Its velocity changes by at most a_max x dt from one step to the next (eq. D5).
+    stamps = sorted(velocities)
+    period_ns = round(PAPER.control_period * 1e9)
+    pairs = [(velocities[a], velocities[b]) for a, b in itertools.pairwise(stamps)
+             if b - a == period_ns]
+    assert len(pairs) >= 5, f"too few consecutive odometry messages: {len(pairs)}"
+    change = PAPER.robot.max_accel * PAPER.control_period
+    assert max(math.dist(a, b) for a, b in pairs) <= change * (1 + 1e-9)
+    assert max(math.hypot(*v) for v in velocities.values()) <= PAPER.robot.max_speed * (1 + 1e-9)
+    assert any(math.dist(a, b) > 0.5 * change for a, b in pairs)  # the limit was reached

@@ -10,7 +10,8 @@ from __future__ import annotations
 import argparse
 import textwrap
 
-from .core.scenario import PreyParams
+from .core.config import option_name
+from .core.scenario import PreyParams, SensingParams
 from .core.schema import params_of
 from .core.strategy import DEFAULT_STRATEGY, STRATEGIES
 from .core.summary import Summary
@@ -53,6 +54,25 @@ def add_hunt_options(parser: argparse.ArgumentParser, extra_prey: str = "") -> N
     parser.add_argument("--prey-speed-ratio", type=float, metavar="R", help="evasive prey's "
                         "speed as a fraction of robot.max_speed (overrides the file's "
                         "prey.speed_ratio)")
+
+
+def add_sensing_options(parser: argparse.ArgumentParser) -> None:
+    """The overrides of the config's ``sensing`` section: ``--pose-noise`` and the others.
+
+    One option per field (``--yaw-noise``, ``--pose-delay``, ``--pose-drop``);
+    :func:`sensing_overrides` reads them back.
+    """
+    group = parser.add_argument_group("imperfect sensing (overrides of the file's sensing "
+                                      "section; default: exact poses)")
+    for spec in params_of(SensingParams):
+        group.add_argument(option_name(spec.name), type=float, metavar="X",
+                           help=f"{spec.description} ({spec.unit}, in {spec.allowed()})")
+
+
+def sensing_overrides(args: argparse.Namespace) -> dict[str, float]:
+    """The sensing options given on the command line, by field name."""
+    return {spec.name: getattr(args, spec.name) for spec in params_of(SensingParams)
+            if getattr(args, spec.name) is not None}
 
 
 def counted(count: int, noun: str) -> str:

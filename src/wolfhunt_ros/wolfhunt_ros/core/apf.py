@@ -210,6 +210,34 @@ def saturated_row(vx: float, vy: float, max_speed: float) -> tuple[float, float]
     return vx, vy
 
 
+def accelerated_row(vx: float, vy: float, px: float, py: float,
+                    max_change: float) -> tuple[float, float]:
+    """Eq. D5 (:mod:`~wolfhunt_ros.core.drive`): the velocity reached from ``(px, py)``.
+
+    ``(vx, vy)`` when it is at most ``max_change`` (``a_max·dt``) from the previous
+    velocity ``(px, py)``, else the point that far from it on the way to ``(vx, vy)``.
+    """
+    dx, dy = vx - px, vy - py
+    change = math.sqrt(dx * dx + dy * dy)
+    if change > max_change:
+        scale = max_change / change
+        return px + dx * scale, py + dy * scale
+    return vx, vy
+
+
+def limited_row(vx: float, vy: float, px: float, py: float, max_change: float,
+                limit: float) -> tuple[float, float]:
+    """Eqs. D5-D6: a saturated velocity moved at most ``max_change`` from ``(px, py)``.
+
+    Saturated at ``limit`` again only when the acceleration limit moved it: a velocity it
+    leaves alone comes back bit for bit (saturating twice may round differently).
+    """
+    ax, ay = accelerated_row(vx, vy, px, py, max_change)
+    if ax == vx and ay == vy:
+        return vx, vy
+    return saturated_row(ax, ay, limit)
+
+
 def saturate(velocity: Array, max_speed: float | Array) -> Array:
     """Velocity saturation: scale each row down to its ``max_speed`` when faster."""
     limits = (max_speed.tolist() if isinstance(max_speed, np.ndarray)
@@ -302,15 +330,28 @@ def apf_velocity(
     robot_radius: float,
     max_speed: float,
     dt: float,
+    previous: Array | None = None,
+    max_change: float = math.inf,
 ) -> Array:
     """The holonomic command: the force of :func:`apf_field` saturated at its speed limit.
 
     A holonomic robot follows the force as a velocity (the paper's method is
     "independent of dynamic constraints of the robot model"); the saturation at ``v_max``
-    is tightened near obstacles and other robots by the clearance guard.
+    is tightened near obstacles and other robots by the clearance guard. Given the rows'
+    ``previous`` commands, each is then moved at most ``max_change`` from its previous one
+    (eq. D5, :func:`accelerated_row`) and saturated at its limit again: the previous
+    command's disc of radius ``max_change`` holds the origin when ``max_change >= v_max``,
+    so the result is within both the acceleration and the speed limit (eq. D6,
+    :mod:`~wolfhunt_ros.core.drive`).
     """
     velocities: list[float] = []  # flat: NumPy builds an array from it faster than from rows
-    for fx, fy, limit in _commands(positions, virtual_targets, self_indices, robot_positions,
-                                   obstacles, params, robot_radius, max_speed, dt):
-        velocities += saturated_row(fx, fy, limit)
+    rows = _commands(positions, virtual_targets, self_indices, robot_positions, obstacles,
+                     params, robot_radius, max_speed, dt)
+    if previous is None:
+        for fx, fy, limit in rows:
+            velocities += saturated_row(fx, fy, limit)
+    else:
+        for (fx, fy, limit), (px, py) in zip(rows, previous.tolist(), strict=True):
+            velocities += limited_row(*saturated_row(fx, fy, limit), px, py, max_change,
+                                      limit)
     return np.array(velocities, dtype=np.float64).reshape(-1, 2)

@@ -5,7 +5,8 @@ overrides and writes them back.
 
 A scenario file is YAML. Five keys are fixed so that scenario files written elsewhere work
 (``workspace``, ``target``, ``robots``, ``obstacles``, ``seed``); the algorithm's parameters
-live in the sections ``wsa``, ``apf``, ``robot``, ``timing``, ``capture`` and ``prey``, plus
+live in the sections ``wsa``, ``apf``, ``robot``, ``timing``, ``capture``, ``prey`` and
+``sensing``, plus
 the top-level ``max_iterations`` and ``strategy`` (a name of
 :data:`~wolfhunt_ros.core.strategy.STRATEGIES`). ``target.start`` is one point, or a list
 of points for several prey. Every parameter is described once, as a
@@ -40,6 +41,7 @@ from .scenario import (
     RobotParams,
     RobotSpec,
     Scenario,
+    SensingParams,
     TargetSpec,
     Workspace,
 )
@@ -268,7 +270,7 @@ def option_name(field_name: str) -> str:
 def load_with_overrides(config: str | Path | None, *, seed: int | None = None,
                         max_iterations: int | None = None, strategy: str | None = None,
                         motion: str | None = None, speed_ratio: float | None = None,
-                        drive: str | None = None,
+                        drive: str | None = None, sensing: Mapping[str, float] | None = None,
                         name_of: Callable[[str], str] = option_name) -> Scenario:
     """The scenario file ``config`` (``None`` or empty: the paper's) with overrides applied.
 
@@ -286,7 +288,24 @@ def load_with_overrides(config: str | Path | None, *, seed: int | None = None,
         scenario = dataclasses.replace(scenario, max_iterations=_number(
             max_iterations, name_of("max_iterations"), MAX_ITERATIONS_BOUND, integer=True))
     scenario = with_hunt_overrides(scenario, strategy, motion, speed_ratio, name_of)
+    if sensing:
+        scenario = with_sensing(scenario, sensing, name_of)
     return scenario if drive is None else with_drive(scenario, drive, name_of("drive"))
+
+
+def with_sensing(scenario: Scenario, values: Mapping[str, float],
+                 name_of: Callable[[str], str] = option_name) -> Scenario:
+    """The scenario with fields of its ``sensing`` section set (``pose_noise``: ...).
+
+    An error names the field as ``name_of`` says (``--pose-noise`` by default).
+    """
+    current = dataclasses.asdict(scenario.sensing)
+    try:
+        params = _section(SensingParams, {**current, **values}, "sensing")
+    except ConfigError as exc:
+        key = exc.field_path.rpartition(".")[2]
+        raise ConfigError(name_of(key), exc.problem, exc.allowed) from None
+    return dataclasses.replace(scenario, sensing=params)
 
 
 def with_drive(scenario: Scenario, drive: str, name: str = "drive") -> Scenario:

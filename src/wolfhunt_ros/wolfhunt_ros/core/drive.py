@@ -33,6 +33,23 @@ bounds the length of the body's step whatever the heading, so it holds unchanged
 robot that cannot move sideways. Turning in place never brings the body (a disc) nearer
 anything, so the guard does not limit ``ω``.
 
+**The acceleration limit.** A base cannot change its velocity at once: a command differs
+from the robot's previous one by at most ``Δ = a_max·dt`` (``robot.max_accel``, one
+control step ``dt``). Each controller plans within it, from the command it sent last
+(``u⁻``, ``v⁻``; zero at the start, the robots at rest):
+
+    holonomic:   u ← u⁻ + (u - u⁻) · min(1, Δ / |u - u⁻|)         (D5)
+    diff_drive:  v ← clip(v, v⁻ - Δ, v⁻ + Δ)                       (D5)
+
+then the speed limit again, ``u ← sat(u, L)`` (holonomic) or (D4) (diff_drive, whose
+(D5) comes between (D3) and (D4))                                  (D6)
+
+When ``Δ >= v_max`` (the default: ``a_max = 20``, ``dt = 0.1``, ``v_max = 2``) the set of
+velocities (D5) allows holds the origin, and it is convex, so (D6)'s shrinking toward the
+origin leaves the command within both limits: the guard's cap still holds at every step,
+and a robot can stop in one. Below that, the guard's cap wins (safety first) and the
+world saturates what is left. The turn rate has no acceleration limit here.
+
 **The heading as the graph carries it.** A pose carries the heading as its orientation,
 the yaw quaternion ``(0, 0, sin(θ/2), cos(θ/2))``; :func:`yaw_quaternions` gives its
 ``(z, w)`` rows. The controller reads the heading from those two numbers only
@@ -46,7 +63,8 @@ or a bag reader that has the pose computes the same bits as the headless loop.
 **The robot's limits, on every command.** Whoever sent a command, the robot takes it only
 within its limits (:meth:`Drive.limit`), as a real base's driver saturates what it is told:
 a holonomic robot's speed to ``v_max`` (the velocity scaled down, its direction kept), a
-diff_drive robot's forward speed to ``±v_max`` and its turn rate to ``±ω_max``. A command
+diff_drive robot's forward speed to ``±v_max`` and its turn rate to ``±ω_max``; then the
+change from the command it applied at the previous step to ``a_max·dt`` (D5). A command
 within :data:`LIMIT_TOLERANCE` of a limit is taken as it is: the controllers' own
 saturation (eqs. D3-D4, :func:`~.apf.saturate`) may round to a float just past it.
 
@@ -65,7 +83,7 @@ from typing import ClassVar
 
 import numpy as np
 
-from .apf import saturate, saturated_row
+from .apf import accelerated_row, limited_row, saturate, saturated_row
 from .scenario import DIFF_DRIVE, HOLONOMIC, RobotParams, Scenario, Workspace
 from .types import Array
 
@@ -129,11 +147,14 @@ def yaw(orientations: Array) -> list[float]:
 
 
 def unicycle_command(velocities: Array, orientations: Array, look_ahead: float,
-                     max_angular_speed: float, limit: Array) -> Array:
-    """Eqs. D1-D4 of the module: rows ``(v, ω)`` from holonomic velocities ``u``.
+                     max_angular_speed: float, limit: Array, previous: Array | None = None,
+                     max_change: float = math.inf) -> Array:
+    """Eqs. D1-D6 of the module: rows ``(v, ω)`` from holonomic velocities ``u``.
 
     ``orientations`` are the rows' yaw quaternions ``(z, w)``, ``limit`` their speed
-    limits. Element-wise, so each row depends only on its own inputs.
+    limits; ``previous`` the rows' previous commands, whose forward speed ``v`` may change
+    by at most ``max_change`` (eq. D5; ``None``: no acceleration limit). Element-wise, so
+    each row depends only on its own inputs.
     """
     cos, sin = heading_vectors(orientations)
     ux, uy = velocities[:, 0], velocities[:, 1]
@@ -141,7 +162,10 @@ def unicycle_command(velocities: Array, orientations: Array, look_ahead: float,
     omega = (cos * uy - sin * ux) / look_ahead
     scale = max_angular_speed / np.maximum(np.abs(omega), max_angular_speed)  # 1 unless over
     command = np.empty_like(velocities)
-    command[:, 0] = np.clip(v * scale, -limit, limit)
+    v = v * scale
+    if previous is not None:
+        v = np.clip(v, previous[:, 0] - max_change, previous[:, 0] + max_change)
+    command[:, 0] = np.clip(v, -limit, limit)
     command[:, 1] = omega * scale
     return command
 
@@ -209,8 +233,13 @@ class Drive:
         return None
 
     def command(self, force: Array, limit: Array, orientations: Array | None,
-                robot: RobotParams) -> Array:
-        """The command rows from the APF's force rows (``limit``: their speed limits)."""
+                robot: RobotParams, previous: Array | None = None,
+                max_change: float = math.inf) -> Array:
+        """The command rows from the APF's force rows (``limit``: their speed limits).
+
+        ``previous``: the rows' previous commands, from which a command changes by at most
+        ``max_change`` (eqs. D5-D6; ``None``: no acceleration limit).
+        """
         raise NotImplementedError
 
     def integrate(self, positions: Array, headings: Array | None, commands: Array, dt: float,
@@ -218,23 +247,27 @@ class Drive:
         """One control step of ``commands``: the new positions and headings."""
         raise NotImplementedError
 
-    def limit(self, commands: Array, robot: RobotParams) -> tuple[Array, list[bool]]:
+    def limit(self, commands: Array, robot: RobotParams, previous: Array,
+              dt: float) -> tuple[Array, list[bool]]:
         """The commands within the robot's limits, and which rows had to be saturated.
 
-        A row within its limits comes back unchanged, bit for bit; when no row is beyond
-        them, ``commands`` itself is returned.
+        The limits are the speeds' and the change from ``previous`` (the commands applied
+        at the step before, zero at the start) in a step of ``dt`` seconds (eq. D5). A row
+        within its limits comes back unchanged, bit for bit; when no row is beyond them,
+        ``commands`` itself is returned.
         """
         rows, saturated = [], []
-        for first, second in commands.tolist():
-            row = self._limited(first, second, robot)
+        max_change = robot.max_accel * dt
+        for (first, second), before in zip(commands.tolist(), previous.tolist(), strict=True):
+            row = self._limited(first, second, robot, before, max_change)
             rows.append(row if row is not None else (first, second))
             saturated.append(row is not None)
         if not any(saturated):
             return commands, saturated
         return np.array(rows, dtype=np.float64).reshape(commands.shape), saturated
 
-    def _limited(self, first: float, second: float,
-                 robot: RobotParams) -> tuple[float, float] | None:
+    def _limited(self, first: float, second: float, robot: RobotParams,
+                 previous: Sequence[float], max_change: float) -> tuple[float, float] | None:
         """A command row saturated to the limits, or ``None`` when it is within them."""
         raise NotImplementedError
 
@@ -255,21 +288,37 @@ class Holonomic(Drive):
         return (linear_x, linear_y)
 
     def command(self, force: Array, limit: Array, orientations: Array | None,
-                robot: RobotParams) -> Array:
-        """The force saturated at each row's limit: the velocity is the command."""
-        return saturate(force, limit)
+                robot: RobotParams, previous: Array | None = None,
+                max_change: float = math.inf) -> Array:
+        """The force saturated at each row's limit (eqs. D5-D6 from ``previous``)."""
+        velocity = saturate(force, limit)
+        if previous is None:
+            return velocity
+        rows = [limited_row(vx, vy, px, py, max_change, row_limit)
+                for (vx, vy), (px, py), row_limit
+                in zip(velocity.tolist(), previous.tolist(), limit.tolist(), strict=True)]
+        return np.array(rows, dtype=np.float64).reshape(velocity.shape)
 
     def integrate(self, positions: Array, headings: Array | None, commands: Array, dt: float,
                   workspace: Workspace, robot_radius: float) -> tuple[Array, Array | None]:
         """:func:`integrate_holonomic`; no heading."""
         return integrate_holonomic(positions, commands, dt, workspace, robot_radius), None
 
-    def _limited(self, first: float, second: float,
-                 robot: RobotParams) -> tuple[float, float] | None:
-        """The velocity scaled down to ``v_max`` (:func:`~.apf.saturated_row`) when faster."""
-        if math.sqrt(first * first + second * second) <= robot.max_speed * (1.0 + LIMIT_TOLERANCE):
+    def _limited(self, first: float, second: float, robot: RobotParams,
+                 previous: Sequence[float], max_change: float) -> tuple[float, float] | None:
+        """The velocity within ``v_max`` and ``max_change`` of ``previous`` (eq. D5).
+
+        Scaled down to ``v_max`` (:func:`~.apf.saturated_row`) when faster, then moved at
+        most ``max_change`` from ``previous`` (:func:`~.apf.accelerated_row`). Both ends
+        are within ``v_max``, so the second step keeps the speed within it.
+        """
+        dx, dy = first - previous[0], second - previous[1]
+        margin = 1.0 + LIMIT_TOLERANCE
+        if math.sqrt(first * first + second * second) <= robot.max_speed * margin \
+                and math.sqrt(dx * dx + dy * dy) <= max_change * margin:
             return None
-        return saturated_row(first, second, robot.max_speed)
+        vx, vy = saturated_row(first, second, robot.max_speed)
+        return accelerated_row(vx, vy, previous[0], previous[1], max_change)
 
 
 class DiffDrive(Drive):
@@ -292,12 +341,14 @@ class DiffDrive(Drive):
         return start_headings(scenario)
 
     def command(self, force: Array, limit: Array, orientations: Array | None,
-                robot: RobotParams) -> Array:
-        """Eqs. D1-D4 (:func:`unicycle_command`) from the force saturated at ``v_max``."""
+                robot: RobotParams, previous: Array | None = None,
+                max_change: float = math.inf) -> Array:
+        """Eqs. D1-D6 (:func:`unicycle_command`) from the force saturated at ``v_max``."""
         if orientations is None:
             raise ValueError("a diff_drive robot's command needs its orientation")
         return unicycle_command(saturate(force, robot.max_speed), orientations,
-                                robot.look_ahead, robot.max_angular_speed, limit)
+                                robot.look_ahead, robot.max_angular_speed, limit, previous,
+                                max_change)
 
     def integrate(self, positions: Array, headings: Array | None, commands: Array, dt: float,
                   workspace: Workspace, robot_radius: float) -> tuple[Array, Array | None]:
@@ -305,14 +356,21 @@ class DiffDrive(Drive):
         assert headings is not None, "a diff_drive robot has a heading"
         return integrate_unicycle(positions, headings, commands, dt, workspace, robot_radius)
 
-    def _limited(self, first: float, second: float,
-                 robot: RobotParams) -> tuple[float, float] | None:
-        """The forward speed clipped to ``±v_max``, the turn rate to ``±ω_max``."""
+    def _limited(self, first: float, second: float, robot: RobotParams,
+                 previous: Sequence[float], max_change: float) -> tuple[float, float] | None:
+        """The forward speed within ``±v_max`` and ``v⁻ ± max_change``, the turn rate ``±ω_max``.
+
+        Eq. D5 for the forward speed. ``v⁻ ± max_change`` and ``±v_max`` overlap
+        (``|v⁻| <= v_max``), so the forward speed is within both.
+        """
         v_max = robot.max_speed * (1.0 + LIMIT_TOLERANCE)
         omega_max = robot.max_angular_speed * (1.0 + LIMIT_TOLERANCE)
-        if abs(first) <= v_max and abs(second) <= omega_max:
+        change = max_change * (1.0 + LIMIT_TOLERANCE)
+        if abs(first) <= v_max and abs(second) <= omega_max \
+                and abs(first - previous[0]) <= change:
             return None
-        return (max(-robot.max_speed, min(robot.max_speed, first)),
+        v = max(-robot.max_speed, min(robot.max_speed, first))
+        return (max(previous[0] - max_change, min(previous[0] + max_change, v)),
                 max(-robot.max_angular_speed, min(robot.max_angular_speed, second)))
 
 

@@ -2,9 +2,10 @@
 
 One iteration (one decision period) runs, in this order:
 
-1. the roles are assigned from the current state (leader election by fitness; with
-   several prey, first the hunters are allocated to them, :mod:`~wolfhunt_ros.core.packs`);
-2. every robot decides its virtual target under its role;
+1. the roles are assigned from the current state as the team sees it (leader election by
+   fitness; with several prey, first the hunters are allocated to them,
+   :mod:`~wolfhunt_ros.core.packs`);
+2. every robot decides its virtual target under its role, from the same view;
 3. the state and the decisions are written to the trace; a prey encircled in this state is
    caught; if every prey is caught, or the iteration limit is reached, the run ends here;
 4. ``steps_per_iteration`` control steps: every robot's command toward its virtual
@@ -16,8 +17,11 @@ One iteration (one decision period) runs, in this order:
 5. every prey still hunted that moves once per iteration takes its step (random walk, or
    flight when evasive).
 
-The node graph runs the same steps in separate processes and reproduces this loop's trace
-exactly.
+What the team sees of each control step's state is :mod:`~wolfhunt_ros.core.sensing`'s
+observation of it (the truth itself unless the scenario's ``sensing`` says otherwise): the
+coordinator and the hunters decide and command from it, the trace and the capture are the
+truth's. The node graph runs the same steps in separate processes and reproduces this
+loop's trace exactly.
 
 The roles come from the :class:`~wolfhunt_ros.core.coordinator.Coordinator`, the decisions
 and commands from each robot's :class:`~wolfhunt_ros.core.hunter.HunterBrain`; the trace
@@ -35,6 +39,7 @@ from .coordinator import Coordinator
 from .hunter import HunterBrain, command_velocity
 from .packs import Packs
 from .scenario import Scenario
+from .sensing import Observation, Sensing
 from .strategy import STRATEGIES
 from .summary import RunResult, Summary, summarize
 from .trace import TraceLine, trace_line
@@ -62,6 +67,7 @@ class Hunt:
         self.scenario = scenario
         self.seed = seed
         self.world = World(scenario, seed)
+        self.sensing = Sensing(scenario, seed)
         self.teleop = teleop
         self.decisions: dict[str, Decision] = {}
         self.packs: Packs | None = None
@@ -73,6 +79,11 @@ class Hunt:
     def decision_due(self) -> bool:
         """Whether the current step is the first of an iteration (a decision state)."""
         return self.world.step % self.scenario.steps_per_iteration == 0
+
+    def observe(self) -> Observation:
+        """What the team is given of the current step's state (once per control step)."""
+        world = self.world
+        return self.sensing.observe(world.positions, world.headings, world.targets)
 
     def decide(self, decisions: Mapping[str, Decision], packs: Packs) -> bool:
         """Record the decision state and check the capture; tell whether the hunt is over.
@@ -126,25 +137,30 @@ def run(scenario: Scenario, seed: int | None = None) -> RunResult:
     obstacles = world.obstacles
     self_indices = np.arange(len(hunters), dtype=np.int64)
     per_step = STRATEGIES[scenario.strategy].per_step
+    commands = np.zeros((len(hunters), 2))  # what each hunter sent last (at rest)
     while True:
+        seen = hunt.observe()
         hunted = [caught is None for caught in world.caught]
-        packs = coordinator.assign_packs(world.names, world.positions, world.targets, hunted)
+        packs = coordinator.assign_packs(world.names, seen.positions, seen.targets, hunted)
         decisions = {}
         for hunter in hunters:
             prey = packs.prey_of[hunter.name]
             roles = packs.roles[prey]
             assert roles is not None
-            decisions[hunter.name] = hunter.decide(world.iteration, world.positions,
-                                                   world.targets[prey], roles)
+            decisions[hunter.name] = hunter.decide(world.iteration, seen.positions,
+                                                   seen.targets[prey], roles)
         if hunt.decide(decisions, packs):
             return RunResult(hunt.summary(), trace)
         targets = np.array([decisions[name].virtual_target for name in world.names])
         for step in range(scenario.steps_per_iteration):
+            if step:  # the decision's view serves the first step
+                seen = hunt.observe()
             if per_step and step:  # at the decision state, steering gives the decisions'
-                targets = np.array([hunter.steer(world.positions,
-                                                 world.targets[packs.prey_of[hunter.name]],
+                targets = np.array([hunter.steer(seen.positions,
+                                                 seen.targets[packs.prey_of[hunter.name]],
                                                  world.step)
                                     for hunter in hunters])
-            hunt.control_step(command_velocity(scenario, world.positions, targets,
-                                               self_indices, world.positions, obstacles,
-                                               world.orientations))
+            commands = command_velocity(scenario, seen.positions, targets, self_indices,
+                                        seen.positions, obstacles, seen.orientations,
+                                        commands)
+            hunt.control_step(commands)

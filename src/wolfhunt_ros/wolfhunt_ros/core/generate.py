@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -70,21 +71,16 @@ def random_scenario(
             points.append(candidate)
     antagonism = min(max(defaults.wsa.antagonism, 1.0), n_robots / 2)
     wsa = WsaParams(**{**defaults.wsa.__dict__, "antagonism": antagonism})
-    return Scenario(
+    # Every parameter section (and the strategy, the iteration limit) is the base's.
+    return dataclasses.replace(
+        defaults,
         workspace=workspace,
         target=TargetSpec(tuple(points[:n_prey]), defaults.target.max_step),
         robots=tuple(RobotSpec(f"robot_{i + 1}", p)
                      for i, p in enumerate(points[n_prey:])),
         obstacles=tuple(obstacles),
         seed=seed,
-        max_iterations=defaults.max_iterations,
         wsa=wsa,
-        apf=defaults.apf,
-        robot=defaults.robot,
-        timing=defaults.timing,
-        capture=defaults.capture,
-        prey=defaults.prey,
-        strategy=defaults.strategy,
     )
 
 

@@ -24,6 +24,7 @@ from .drive import drive_of
 from .geometry import obstacle_array
 from .rng import DecisionStream
 from .scenario import Scenario
+from .sensing import guarded_apf
 from .strategy import STRATEGIES
 from .types import Array, Point
 from .voronoi import squeeze_point
@@ -32,7 +33,8 @@ from .wsa import Behaviour, Decision, RoleState, decide
 
 def command_velocity(scenario: Scenario, positions: Array, virtual_targets: Array,
                      self_indices: NDArray[np.int64], robot_positions: Array,
-                     obstacles: Array, orientations: Array | None = None) -> Array:
+                     obstacles: Array, orientations: Array | None = None,
+                     previous: Array | None = None) -> Array:
     """The commands of the rows ``positions`` under the scenario's strategy and drive.
 
     With repulsion, the APF of :func:`~wolfhunt_ros.core.apf.apf_field` with its clearance
@@ -42,23 +44,29 @@ def command_velocity(scenario: Scenario, positions: Array, virtual_targets: Arra
     controller (:func:`~wolfhunt_ros.core.drive.unicycle_command`), which needs the rows'
     ``orientations`` (their yaw quaternions' ``(z, w)``). Either is a row of what the
     robot's Twist carries (:meth:`~wolfhunt_ros.core.drive.Drive.twist_fields`); the
-    scenario's :class:`~wolfhunt_ros.core.drive.Drive` makes it from the force.
+    scenario's :class:`~wolfhunt_ros.core.drive.Drive` makes it from the force. Given the
+    rows' ``previous`` commands (what each robot was sent last), each command changes by
+    at most ``robot.max_accel`` times the control period (eqs. D5-D6 of
+    :mod:`~wolfhunt_ros.core.drive`). The clearance guard's fraction is divided by how late
+    the poses may be (eqs. S5-S6 of :mod:`~wolfhunt_ros.core.sensing`).
     """
     robot = scenario.robot
+    apf = guarded_apf(scenario.apf, scenario.sensing, scenario.control_period)
     drive = drive_of(scenario)
     repulsion = STRATEGIES[scenario.strategy].repulsion
+    max_change = robot.max_accel * scenario.control_period
     if repulsion and not drive.has_heading:  # the holonomic APF velocity, in one call
         return apf_velocity(positions, virtual_targets, self_indices, robot_positions,
-                            obstacles, scenario.apf, robot.radius, robot.max_speed,
-                            scenario.control_period)
+                            obstacles, apf, robot.radius, robot.max_speed,
+                            scenario.control_period, previous, max_change)
     if repulsion:
         force, limit = apf_field(positions, virtual_targets, self_indices, robot_positions,
-                                 obstacles, scenario.apf, robot.radius, robot.max_speed,
+                                 obstacles, apf, robot.radius, robot.max_speed,
                                  scenario.control_period)
     else:
-        force = attractive_force(positions, virtual_targets, scenario.apf.attraction)
+        force = attractive_force(positions, virtual_targets, apf.attraction)
         limit = np.full(positions.shape[0], robot.max_speed)
-    return drive.command(force, limit, orientations, robot)
+    return drive.command(force, limit, orientations, robot, previous, max_change)
 
 
 def full_speed_target(position: Point, goal: Point, scenario: Scenario) -> Point:
@@ -106,6 +114,7 @@ class HunterBrain:
         self._roles: RoleState | None = None
         self._decided_for: Point = (0.0, 0.0)  # the prey's position at the last decision
         self._decided_step = 0
+        self.last_command: tuple[float, float] = (0.0, 0.0)  # what it sent last (at rest)
 
     def decide(self, iteration: int, positions: Array, target: Point,
                roles: RoleState) -> Decision:
@@ -191,6 +200,8 @@ class HunterBrain:
         robot's yaw quaternions ``(z, w)`` (diff_drive; the pose's orientation). The pair
         is what the robot's Twist carries: holonomic ``(linear.x, linear.y)``, diff_drive
         ``(linear.x, angular.z)`` (:meth:`~wolfhunt_ros.core.drive.Drive.twist_fields`).
+        It changes from the last one by at most the robot's acceleration allows (eq. D5),
+        and becomes :attr:`last_command`.
         """
         own = positions[self.index:self.index + 1]
         if self.decision is None:
@@ -202,5 +213,7 @@ class HunterBrain:
         v = command_velocity(self.scenario, own, vt, self._self_index, positions,
                              self._obstacles,
                              None if orientations is None
-                             else orientations[self.index:self.index + 1])
-        return (float(v[0, 0]), float(v[0, 1]))
+                             else orientations[self.index:self.index + 1],
+                             np.array([self.last_command], dtype=np.float64))
+        self.last_command = (float(v[0, 0]), float(v[0, 1]))
+        return self.last_command

@@ -180,6 +180,18 @@ class RobotParams:
         why="wheels at the body's edge turning it in place at v_max: v_max / radius; it "
         "never binds at the defaults, where the controller asks at most v_max / look_ahead",
     )
+    max_accel: float = param(
+        20.0,
+        symbol="a_max",
+        unit="units/s^2",
+        bound=POSITIVE,
+        description="the largest change of the commanded velocity per second (holonomic: "
+        "of the velocity vector; diff_drive: of the forward speed), in the hunters' "
+        "commands and in what the world applies",
+        why="a small ground robot's: a TurtleBot3 Burger reaches its top speed (0.22 m/s) "
+        "in 0.09 s at its 2.5 m/s^2 limit; at this value a robot reaches v_max, or stops "
+        "from it, in 0.1 s, one control step",
+    )
     look_ahead: float = param(
         0.2,
         symbol="l",
@@ -270,6 +282,56 @@ class PreyParams:
     )
 
 
+NON_NEGATIVE = Bound(0.0, None)
+
+
+@dataclass(frozen=True)
+class SensingParams:
+    """What the team sees of the world: the poses it is sent, noisy, late and lost.
+
+    Beyond the paper, whose robots know every pose exactly and at once. The world applies
+    them to every pose it publishes (the robots' and the prey's), the headless loop to what
+    its hunters and coordinator see (:mod:`~wolfhunt_ros.core.sensing`); the trace, the
+    capture and the contacts stay the truth's. All zero (the default): the paper's exact
+    poses.
+    """
+
+    pose_noise: float = param(
+        0.0,
+        symbol="σ_p",
+        unit="units",
+        bound=NON_NEGATIVE,
+        description="standard deviation of the Gaussian noise on each coordinate of a "
+        "published position (the result is kept inside the workspace)",
+        why="the paper's exact poses",
+    )
+    yaw_noise: float = param(
+        0.0,
+        symbol="σ_θ",
+        unit="rad",
+        bound=NON_NEGATIVE,
+        description="diff_drive: standard deviation of the Gaussian noise on a published "
+        "heading",
+        why="the paper's exact poses",
+    )
+    pose_delay: float = param(
+        0.0,
+        unit="s",
+        bound=NON_NEGATIVE,
+        description="age of a pose when it is published: the world sends the state of "
+        "this long ago, rounded up to whole control steps (it publishes once per step)",
+        why="the paper's poses, known at once",
+    )
+    pose_drop: float = param(
+        0.0,
+        unit="-",
+        bound=Bound(0.0, 1.0, high_open=True),
+        description="probability that a published pose is lost (each robot's and prey's, "
+        "each step, independently); a receiver keeps the last one it got",
+        why="the paper's poses, never lost",
+    )
+
+
 @dataclass(frozen=True)
 class Workspace:
     """The rectangular workspace."""
@@ -341,6 +403,7 @@ class Scenario:
     timing: TimingParams = field(default_factory=TimingParams)
     capture: CaptureParams = field(default_factory=CaptureParams)
     prey: PreyParams = field(default_factory=PreyParams)
+    sensing: SensingParams = field(default_factory=SensingParams)
     strategy: str = DEFAULT_STRATEGY
 
     # Computed once (the hot loops read them at every step); a frozen dataclass keeps
@@ -368,6 +431,7 @@ PARAM_SECTIONS: dict[str, type] = {
     "timing": TimingParams,
     "capture": CaptureParams,
     "prey": PreyParams,
+    "sensing": SensingParams,
 }
 
 

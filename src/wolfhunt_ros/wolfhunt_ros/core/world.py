@@ -245,13 +245,15 @@ class World:
         A row is what the robot's ``Twist`` carries (:meth:`~.drive.Drive.twist_fields`):
         holonomic ``(linear.x, linear.y)``, the velocity in the map frame; diff_drive
         ``(linear.x, angular.z)``, the forward speed and the turn rate. The robots' drive
-        takes each within the robot's limits, whoever sent it (:meth:`~.drive.Drive.limit`;
-        each one beyond them is counted in :attr:`saturated`), and integrates them
-        (:meth:`~.drive.Drive.integrate`).
+        takes each within the robot's limits (speed, turn rate, and the change from the
+        command it applied at the step before, eq. D5), whoever sent it
+        (:meth:`~.drive.Drive.limit`; each one beyond them is counted in :attr:`saturated`),
+        and integrates them (:meth:`~.drive.Drive.integrate`).
         """
         previous = self.positions
         scenario = self.scenario
-        velocities, saturated = self.drive.limit(velocities, scenario.robot)
+        velocities, saturated = self.drive.limit(velocities, scenario.robot,
+                                                 self.commands, scenario.control_period)
         self.commands = velocities
         self.last_saturated = tuple(n for n, s in zip(self.names, saturated, strict=True) if s)
         for i, was in enumerate(saturated):

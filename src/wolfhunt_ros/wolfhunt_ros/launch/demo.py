@@ -45,8 +45,10 @@ from ..cli import (
     HELP_WIDTH,
     PREY_MOTIONS,
     add_hunt_options,
+    add_sensing_options,
     counted,
     result_line,
+    sensing_overrides,
     strategies_help,
 )
 from ..core.config import (
@@ -113,6 +115,7 @@ def _parser() -> argparse.ArgumentParser:
     parser.add_argument("--realtime", action="store_true",
                         help="fixed control rate instead of lockstep")
     add_hunt_options(parser, f", or {TELEOP}: the prey obeys a Twist on /target/cmd_vel")
+    add_sensing_options(parser)
     parser.add_argument("--timeout", type=float, default=600.0,
                         help="wall-clock limit of the whole run in seconds (default 600)")
     parser.add_argument("--no-record", action="store_true",
@@ -270,14 +273,17 @@ def _settings(args: argparse.Namespace) -> tuple[Scenario, Path]:
         raise ConfigError("--prey", f"{args.prey!r} is not a known choice",
                           ", ".join((*PREY_MOTIONS, TELEOP)))
     if args.no_world:
-        for option in ("prey", "prey_speed_ratio"):
+        theirs = {"prey": "the prey is", "prey_speed_ratio": "the prey is",
+                  **{name: "the poses are" for name in sensing_overrides(args)}}
+        for option, what in theirs.items():
             if getattr(args, option) is not None:
                 flag = "--" + option.replace("_", "-")
-                raise ConfigError(flag, "with --no-world the prey is the other world's",
+                raise ConfigError(flag, f"with --no-world {what} the other world's",
                                   f"--no-world without {flag}")
     scenario = load_with_overrides(
         config, seed=args.seed, max_iterations=args.max_iterations, strategy=args.strategy,
-        motion=None if args.prey == TELEOP else args.prey, speed_ratio=args.prey_speed_ratio)
+        motion=None if args.prey == TELEOP else args.prey, speed_ratio=args.prey_speed_ratio,
+        sensing=sensing_overrides(args))
     if args.prey == TELEOP and len(scenario.target.starts) > 1:
         raise ConfigError("--prey", f"{TELEOP} drives one prey, and the config has "
                           f"{len(scenario.target.starts)}", ", ".join(PREY_MOTIONS))

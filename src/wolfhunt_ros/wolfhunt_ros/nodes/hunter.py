@@ -160,6 +160,7 @@ class HunterNode(Node):
             self.get_logger().warn(f"no pose of {self.robot} for {pose_timeout:g} s: "
                                    "commanding a stop")
             self.cmd_vel_pub.publish(Twist())
+            self.brain.last_command = (0.0, 0.0)
             self._moving = False
 
     # -- lockstep -----------------------------------------------------------------------

@@ -53,8 +53,7 @@ from collections import deque
 from typing import Any
 
 import yaml
-from geometry_msgs.msg import Pose, Twist
-from nav_msgs.msg import Odometry
+from geometry_msgs.msg import Twist
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import String
@@ -74,12 +73,8 @@ from ..core.trace import TraceLine
 from ..core.types import Point, Ring
 from ..core.wsa import Role
 from ..graph.convert import (
-    IDENTITY,
     decision_from_msg,
-    odometry_to_cdr,
     pack_roles_from_msg,
-    pose_to_msg,
-    sim_time_ns,
     sim_time_to_msg,
     status_to_msg,
     step_to_msg,
@@ -87,17 +82,14 @@ from ..graph.convert import (
 )
 from ..graph.markers import scene_markers
 from ..graph.params import NodeParameters, ParameterError, WorldParams
+from ..graph.poses import PosePublishers
 from ..graph.support import InputGuard, run_node, topic_qos
 from ..graph.topics import (
     CLOCK,
     MARKERS,
-    PREY_ODOM,
-    PREY_POSE,
     RECORDER_READY,
     ROBOT_CMD_VEL,
     ROBOT_DECISION,
-    ROBOT_ODOM,
-    ROBOT_POSE,
     ROLES,
     SCENARIO,
     STATUS,
@@ -142,16 +134,7 @@ class WorldNode(Node):
         self.started = False
         self.created = self.started_at = time.monotonic()
 
-        self.pose_pubs = [self.create_publisher(Pose, ROBOT_POSE.of(n), topic_qos(ROBOT_POSE))
-                          for n in names]
-        self.odom_pubs = [self.create_publisher(Odometry, ROBOT_ODOM.of(n),
-                                                topic_qos(ROBOT_ODOM)) for n in names]
-        self.prey_pose_pubs = [self.create_publisher(Pose, PREY_POSE.of_prey(k),
-                                                     topic_qos(PREY_POSE))
-                               for k in range(prey_count)]
-        self.prey_odom_pubs = [self.create_publisher(Odometry, PREY_ODOM.of_prey(k),
-                                                     topic_qos(PREY_ODOM))
-                               for k in range(prey_count)]
+        self.pose_pubs = PosePublishers(self, names, prey_count)
         self.clock_pub = self.create_publisher(Clock, CLOCK.name, topic_qos(CLOCK))
         self.step_pub = self.create_publisher(Step, STEP.name, topic_qos(STEP))
         self.status_pub = self.create_publisher(HuntStatus, STATUS.name, topic_qos(STATUS))
@@ -256,12 +239,11 @@ class WorldNode(Node):
         # stamped poses and the step, so that none of the first step's messages can be lost.
         return not self.pacer.answers_every_step or all(
             pub.get_subscription_count() > len(names)
-            for pub in (*self.odom_pubs, *self.prey_odom_pubs, self.step_pub))
+            for pub in (*self.pose_pubs.odoms, self.step_pub))
 
     def _topic_publishers(self) -> list[Any]:
-        return [*self.pose_pubs, *self.odom_pubs, *self.prey_pose_pubs, *self.prey_odom_pubs,
-                self.clock_pub, self.step_pub, self.status_pub, self.marker_pub,
-                self.scenario_pub]
+        return [*self.pose_pubs.publishers, self.clock_pub, self.step_pub, self.status_pub,
+                self.marker_pub, self.scenario_pub]
 
     def _on_watchdog(self) -> None:
         if self.finished:
@@ -372,7 +354,8 @@ class WorldNode(Node):
                                for name in world.last_saturated)
             self.get_logger().warn(
                 f"commands beyond the robots' limits (v_max {robot.max_speed:g}, ω_max "
-                f"{robot.max_angular_speed:g}) were saturated; so far: {counts}",
+                f"{robot.max_angular_speed:g}, a_max {robot.max_accel:g}) were saturated; "
+                f"so far: {counts}",
                 throttle_duration_sec=5.0)
 
     def _prey_velocity(self) -> tuple[float, float] | None:
@@ -384,8 +367,9 @@ class WorldNode(Node):
     # -- outputs ------------------------------------------------------------------------
 
     def _open_step(self) -> None:
-        """Open the new step for the hunters' answers, and publish it."""
+        """Open the new step for the hunters' answers, and publish it (what the team sees)."""
         world = self.hunt.world
+        self.seen = self.hunt.observe()
         self.pacer.begin(world.step, world.iteration, self.hunt.decision_due)
         for name in self.pacer.rejoined:
             self.get_logger().info(f"{name} is active again")
@@ -399,30 +383,18 @@ class WorldNode(Node):
             self._publish_markers()
 
     def _publish_step(self) -> None:
-        """Every pose of the current step, ``/clock`` and the step (in lockstep: the barrier)."""
+        """Every pose of the current step, ``/clock`` and the step (in lockstep: the barrier).
+
+        The poses are the step's observation (:mod:`~wolfhunt_ros.core.sensing`); in real
+        time a lost one is not sent, in lockstep the one its receivers keep is.
+        """
         world, period = self.hunt.world, self.scenario.control_period
-        orientations = world.orientations
-        for i, name in enumerate(world.names):
-            self._publish_pose(self.pose_pubs[i], self.odom_pubs[i], world.positions[i],
-                               self.drive.twist_fields(world.commands[i]), name,
-                               IDENTITY if orientations is None else orientations[i])
-        for k, name in enumerate(self.prey):
-            self._publish_pose(self.prey_pose_pubs[k], self.prey_odom_pubs[k],
-                               world.targets[k], (0.0, 0.0, 0.0), name, IDENTITY)
+        self.pose_pubs.publish(self.seen, [self.drive.twist_fields(c) for c in world.commands],
+                               world.step, period, self.pacer.answers_every_step)
         self.clock_pub.publish(Clock(clock=sim_time_to_msg(world.step, period)))
         self.step_pub.publish(step_to_msg(
             world.step, world.iteration, self.hunt.decision_due, self.pacer.barrier,
             [caught is None for caught in world.caught], period))
-
-    def _publish_pose(self, pose_pub: Any, odom_pub: Any, position: Any, twist: Any,
-                      name: str, orientation: Any) -> None:
-        # Only to subscribers: nobody may want the plain poses (or the odometry) at all.
-        if pose_pub.get_subscription_count():
-            pose_pub.publish(pose_to_msg(position, orientation))
-        if odom_pub.get_subscription_count():
-            odom_pub.publish(odometry_to_cdr(position, twist, sim_time_ns(
-                self.hunt.world.step, self.scenario.control_period), f"{name}/base_link",
-                orientation))
 
     def _captured(self) -> bool:
         """Whether every prey is caught."""

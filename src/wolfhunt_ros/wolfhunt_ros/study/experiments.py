@@ -42,7 +42,7 @@ from typing import Any
 
 from tqdm import tqdm
 
-from ..cli import EXIT_BAD_INPUT, PREY_MOTIONS
+from ..cli import EXIT_BAD_INPUT, PREY_MOTIONS, add_sensing_options, sensing_overrides
 from ..core.config import ConfigError, default_scenario_path
 from ..core.engine import run
 from ..core.io import write_json
@@ -270,6 +270,7 @@ def _parser() -> argparse.ArgumentParser:
                       "FIELD=START:STOP:COUNT (COUNT values, both ends included) or "
                       "FIELD=V1,V2,...; a field is a parameter of the scenario file, e.g. "
                       "wsa.step_factor or apf.repulsion")
+    add_sensing_options(parser)
     parser.add_argument("--strategies", nargs="+",
                         help=f"strategies to compare (default all: {' '.join(STRATEGIES)})")
     parser.add_argument("--jobs", type=int, help="worker processes (default: the number of "
@@ -290,7 +291,8 @@ def specs_from_args(args: argparse.Namespace) -> list[SetSpec]:
     if args.sets and not args.preset:
         raise ConfigError("--sets", "given without --preset", "--preset NAME --sets SET ...")
     if args.preset:
-        given = [f"--{o.replace('_', '-')}" for o in SET_OPTIONS if getattr(args, o)]
+        given = [f"--{o.replace('_', '-')}" for o in (*SET_OPTIONS, *sensing_overrides(args))
+                 if getattr(args, o) is not None and getattr(args, o) != []]
         if given or args.prey_speed_ratio:
             raise ConfigError("--preset", f"it sets the experiments itself, but "
                               f"{', '.join(given) or '--prey-speed-ratio'} was given",
@@ -327,7 +329,8 @@ def specs_from_args(args: argparse.Namespace) -> list[SetSpec]:
         raise ConfigError("--prey-speed-ratio", "given without a prey that flees",
                           "--prey evasive|maxmin|voronoi --prey-speed-ratio R [R ...]")
     common = {"prey": args.prey, "max_iterations": args.max_iterations,
-              "first_seed": args.first_seed, "sweep": parse_sweep(args.sweep)}
+              "first_seed": args.first_seed, "sweep": parse_sweep(args.sweep),
+              "sensing": tuple(sensing_overrides(args).items())}
     specs = [SetSpec(Path(c).stem, c, seeds=args.seeds, **common) for c in args.config]
     if args.random:
         suffix = f"-{args.prey_count}prey" if args.prey_count > 1 else ""

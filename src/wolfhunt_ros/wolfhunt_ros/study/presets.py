@@ -2,7 +2,7 @@
 
 A :class:`SetSpec` is one set of runs (its scenes, seeds, strategies and overrides); a
 :class:`Preset` names a list of them (:data:`PRESETS`: ``results``, the results page's,
-and ``sensitivity``, the sensitivity page's).
+``sensitivity``, the sensitivity page's, and ``robustness``, the robustness page's).
 """
 
 from __future__ import annotations
@@ -15,8 +15,8 @@ from typing import Any
 
 from ..core.config import default_scenario_path, field_value, load_with_overrides
 from ..core.generate import random_scenario
-from ..core.scenario import DIFF_DRIVE, Scenario
-from . import sensitivity, sensitivity_page
+from ..core.scenario import DIFF_DRIVE, DRIVES, Scenario
+from . import robustness, sensitivity, sensitivity_page
 from .report import Page, write_doc
 from .sweep import Axis, Point, apply_point, grid
 
@@ -38,6 +38,8 @@ class SetSpec:
     speed_ratio: float | None = None
     max_iterations: int | None = None
     drive: str | None = None
+    sensing: tuple[tuple[str, float], ...] = ()
+    """Fields of the ``sensing`` section set for every run, ``(name, value)``."""
     sweep: tuple[Axis, ...] = ()
     strategies: tuple[str, ...] | None = None
     """The strategies this set compares, of those asked for (``None``: all of them)."""
@@ -57,7 +59,7 @@ class SetSpec:
         """The set's scenario before a scene is drawn or a grid point applied."""
         return load_with_overrides(self.config, max_iterations=self.max_iterations,
                                    motion=self.prey, speed_ratio=self.speed_ratio,
-                                   drive=self.drive)
+                                   drive=self.drive, sensing=dict(self.sensing))
 
     def runs(self) -> list[tuple[str, Scenario, int, Point]]:
         """Every run of the set: ``(scenario label, scenario, seed, grid point)``.
@@ -152,6 +154,26 @@ def sensitivity_preset() -> list[SetSpec]:
     ]
 
 
+def robustness_preset() -> list[SetSpec]:
+    """The measurement of ``docs/robustness_results.md`` (:mod:`wolfhunt_ros.study.robustness`).
+
+    On the paper's scene and on random scenes, with each drive: a sweep per study of
+    :data:`~wolfhunt_ros.study.robustness.SWEEPS`, and a set of the three imperfections
+    together at :data:`~wolfhunt_ros.study.robustness.TARGET`.
+    """
+    scenes: dict[str, dict[str, Any]] = {"paper": {"config": str(default_scenario_path())},
+                                         "random": {"robots": robustness.RANDOM_ROBOTS}}
+    sets = []
+    for scene, kwargs in scenes.items():
+        for drive in DRIVES:
+            common = {"seeds": robustness.SEEDS, "drive": drive,
+                      "strategies": robustness.STRATEGIES, **kwargs}
+            sets += [SetSpec(f"{scene}-{drive}-{study}", sweep=((field, values),), **common)
+                     for study, field, values in robustness.SWEEPS]
+            sets.append(SetSpec(f"{scene}-{drive}-all", sensing=robustness.TARGET, **common))
+    return sets
+
+
 @dataclass(frozen=True)
 class Preset:
     """A predefined experiment: its sets, and the page ``--doc`` writes of it."""
@@ -162,4 +184,5 @@ class Preset:
 
 PRESETS: dict[str, Preset] = {
     "results": Preset(results_preset, write_doc),
-    "sensitivity": Preset(sensitivity_preset, sensitivity_page.write_page)}
+    "sensitivity": Preset(sensitivity_preset, sensitivity_page.write_page),
+    "robustness": Preset(robustness_preset, robustness.write_page)}

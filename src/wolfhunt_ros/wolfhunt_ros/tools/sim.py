@@ -7,7 +7,15 @@ import sys
 import textwrap
 from collections.abc import Sequence
 
-from ..cli import EXIT_BAD_INPUT, HELP_WIDTH, add_hunt_options, result_line, strategies_help
+from ..cli import (
+    EXIT_BAD_INPUT,
+    HELP_WIDTH,
+    add_hunt_options,
+    add_sensing_options,
+    result_line,
+    sensing_overrides,
+    strategies_help,
+)
 from ..core.config import ConfigError, load_with_overrides
 from ..core.engine import run
 from ..core.io import write_json, write_jsonl
@@ -26,6 +34,7 @@ def _parser() -> argparse.ArgumentParser:
                         help="iteration limit (overrides the file's max_iterations; it is "
                         "also the max_iteration of eq. 7)")
     add_hunt_options(parser)
+    add_sensing_options(parser)
     parser.add_argument("--summary", help="write the run's summary here (JSON)")
     parser.add_argument("--trace", help="write one line per iteration here (JSON Lines)")
     return parser
@@ -37,7 +46,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         scenario = load_with_overrides(
             args.config, seed=args.seed, max_iterations=args.max_iterations,
-            strategy=args.strategy, motion=args.prey, speed_ratio=args.prey_speed_ratio)
+            strategy=args.strategy, motion=args.prey, speed_ratio=args.prey_speed_ratio,
+            sensing=sensing_overrides(args))
     except ConfigError as exc:
         print(f"wolfhunt-sim: error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT

@@ -1,0 +1,146 @@
+"""The ``robustness`` preset and its page: how the method fares with imperfect poses.
+
+The preset (:func:`~wolfhunt_ros.study.presets.robustness_preset`) sweeps each of the
+``sensing`` section's noise, delay and loss alone (:data:`SWEEPS`, the other two at zero)
+and runs all three together at the targets' values (:data:`TARGET`), on the paper's scene
+and on random scenes, with both drives, for ``paper`` and ``encircle``
+(:data:`STRATEGIES`). The page (:func:`write_page`, ``docs/robustness_results.md``) marks
+each target met or missed: with each of the three alone and all together on the paper's
+scene, at least :data:`TARGET_RATE` of the runs captured and no contact. Everything runs on
+the kinematic engine (the only one yet).
+"""
+
+from __future__ import annotations
+
+import shutil
+from pathlib import Path
+from typing import Any
+
+from ..core.io import write_text
+from ..core.scenario import DRIVES
+from .report import Figures, _it, _pct, group_table, where
+from .runs import Rows
+
+SEEDS = 200
+"""Seeds (random scenes: scenes) per set and grid point."""
+
+SWEEPS: tuple[tuple[str, str, tuple[float, ...]], ...] = (
+    ("noise", "sensing.pose_noise", (0.0, 0.02, 0.05, 0.1, 0.2)),
+    ("delay", "sensing.pose_delay", (0.0, 0.05, 0.1, 0.2, 0.5)),
+    ("drop", "sensing.pose_drop", (0.0, 0.1, 0.3, 0.5)),
+)
+"""Each study: its name in the set names, the swept field and its values."""
+
+TARGET: tuple[tuple[str, float], ...] = (
+    ("pose_noise", 0.05), ("pose_delay", 0.1), ("pose_drop", 0.1))
+"""The imperfections of the targets, each alone and all together."""
+
+TARGET_RATE = 0.95
+"""The capture rate a target asks for (with no contact)."""
+
+STRATEGIES = ("paper", "encircle")
+
+RANDOM_ROBOTS = 4
+"""Robots of the random scenes (the results page's random-4 scenes)."""
+
+
+def _target_rows(summary: dict[str, Any]) -> list[tuple[str, dict[str, Any], bool]]:
+    """Each target's group: its condition, the group, and whether it is met."""
+    wanted = dict(TARGET)
+    found = []
+    for drive in DRIVES:
+        for strategy in STRATEGIES:
+            for study, field, _ in SWEEPS:
+                key = field.split(".")[1]
+                for g in summary["groups"]:
+                    if (g["set"] == f"paper-{drive}-{study}" and g["strategy"] == strategy
+                            and g["point"][field] == wanted[key]):
+                        found.append((f"{key} {wanted[key]:g}", g))
+            for g in summary["groups"]:
+                if g["set"] == f"paper-{drive}-all" and g["strategy"] == strategy:
+                    found.append(("all three", g))
+    return [(condition, g, g["capture_rate"] >= TARGET_RATE and g["collisions"] == 0)
+            for condition, g in found]
+
+
+def targets(summary: dict[str, Any]) -> list[str]:
+    """The targets' table: each condition, drive and strategy, met or missed."""
+    lines = [f"Each imperfection alone and all three together (noise σ 0.05 units, delay "
+             f"0.1 s, loss 0.1), paper scene, {SEEDS} seeds: at least "
+             f"{100 * TARGET_RATE:.0f}% captured and no contact.", "",
+             "| condition | set | strategy | capture rate (95% CI) | median capture "
+             "iteration | contacts | target |", "| --- | --- | --- | --- | --- | --- | --- |"]
+    for condition, g, met in _target_rows(summary):
+        low, high = g["capture_rate_ci95"]
+        lines.append(f"| {condition} | {g['set']} | `{g['strategy']}` | "
+                     f"{_pct(g['capture_rate'])} ({_pct(low)}-{_pct(high)}) | "
+                     f"{_it(g['capture_iteration_median'])} | {g['collisions']} | "
+                     f"{'met' if met else '**missed**'} |")
+    return lines
+
+
+def _baseline(summary: dict[str, Any], set_name: str, strategy: str) -> dict[str, Any] | None:
+    """The exact-poses point (every value 0) of a swept set."""
+    return next((g for g in summary["groups"] if g["set"] == set_name
+                 and g["strategy"] == strategy and set(g["point"].values()) == {0.0}), None)
+
+
+def degradation(summary: dict[str, Any]) -> list[str]:
+    """Per swept set and strategy: the largest value still captured at the target rate."""
+    lines = ["| set | strategy | exact poses: capture rate, median | largest value with "
+             f">= {100 * TARGET_RATE:.0f}% captured and no contact |",
+             "| --- | --- | --- | --- |"]
+    for spec in summary["sets"]:
+        if not spec["sweep"]:
+            continue
+        field = spec["sweep"][0]["field"]
+        for strategy in STRATEGIES:
+            groups = sorted((g for g in summary["groups"] if g["set"] == spec["name"]
+                             and g["strategy"] == strategy), key=lambda g: g["point"][field])
+            base = _baseline(summary, spec["name"], strategy)
+            if not groups or base is None:
+                continue
+            good = [g["point"][field] for g in groups
+                    if g["capture_rate"] >= TARGET_RATE and g["collisions"] == 0]
+            lines.append(f"| {spec['name']} | `{strategy}` | {_pct(base['capture_rate'])}, "
+                         f"{_it(base['capture_iteration_median'])} | "
+                         f"{f'{field} = {max(good):g}' if good else 'none'} |")
+    return lines
+
+
+def write_page(path: Path, summary: dict[str, Any], rows: Rows, figures: Figures) -> None:
+    """Write the robustness page, its figures copied into ``<path stem>/`` beside it."""
+    folder = path.parent / path.stem
+    folder.mkdir(parents=True, exist_ok=True)
+    lines = [
+        "# Robustness: noisy, late and lost poses", "",
+        "Generated by `wolfhunt-experiments` from a fresh run; do not edit by hand. The "
+        "command:", "", "```bash", summary["command"], "```", "",
+        f"{summary['runs_done']} runs in {summary['wall_time_s']:.0f} s wall time on "
+        f"{where(summary)}.", "",
+        "## What was run", "",
+        "The poses the team is given are made imperfect as the `sensing` section says "
+        "([method](method.md#imperfect-sensing)): Gaussian noise of σ `pose_noise` on each "
+        "coordinate, a delay of `pose_delay` (rounded up to whole control steps of 0.1 s), "
+        "and each pose lost with probability `pose_drop`. Each is swept alone (the others "
+        "0), and all three are run together at the targets' values.", "",
+        f"- **Scenes**: the paper's (`paper.yaml`, seeds 0-{SEEDS - 1}) and random "
+        f"20 x 20 scenes with {RANDOM_ROBOTS} robots and 6-12 obstacles ({SEEDS} scenes), "
+        "each on both drives (`holonomic`, `diff_drive`).",
+        f"- **Strategies**: {', '.join(f'`{s}`' for s in STRATEGIES)}.",
+        "- **Engine**: the kinematic one (the only one yet).",
+        "- **Capture rate** with its 95% Wilson interval, **median capture iteration** "
+        "over the captured runs, **contacts**: contact events, a body entering an obstacle "
+        "or another body, judged on the true poses.", "",
+        "## Targets", "", *targets(summary), "",
+        "## How far each imperfection can go", "", *degradation(summary), "",
+        "## Figures", ""]
+    for title, figure in figures:
+        shutil.copyfile(figure, folder / figure.name)
+        lines += [f"![{title}]({folder.name}/{figure.name})", ""]
+    lines += ["## Numbers", ""]
+    for spec in summary["sets"]:
+        mine = [g for g in summary["groups"] if g["set"] == spec["name"]]
+        lines += [f"### {spec['name']}", "", group_table(mine), ""]
+    write_text(path, "\n".join(lines).rstrip("\n") + "\n")
+

@@ -1,0 +1,70 @@
+"""The robustness preset and its page, in a quick run: the numbers' shape, and each verdict."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import pytest
+
+from wolfhunt_ros.core.config import default_scenario_path, load_scenario
+from wolfhunt_ros.core.engine import run
+from wolfhunt_ros.core.scenario import SensingParams
+from wolfhunt_ros.study import experiments, presets, robustness, runs
+
+SEEDS = 3
+
+
+@pytest.fixture(scope="module")
+def page(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("robustness")
+    patch = pytest.MonkeyPatch()
+    patch.setattr(robustness, "SEEDS", SEEDS)
+    try:
+        doc = folder / "docs" / "robustness_results.md"
+        # The paper scene's sets: the targets are judged there.
+        paper_sets = [s.name for s in presets.robustness_preset() if s.name.startswith("paper")]
+        assert experiments.main(["--preset", "robustness", "--sets", *paper_sets, "--jobs",
+                                 "2", "--out", str(folder / "out"), "--doc", str(doc)]) == 0
+    finally:
+        patch.undo()
+    return folder / "out", doc
+
+
+def test_the_preset_sweeps_each_imperfection_on_both_scenes_and_drives():
+    specs = presets.robustness_preset()
+    assert len(specs) == 2 * 2 * 4  # scenes x drives x (3 sweeps + all together)
+    fields = {s.sweep[0][0]: s.sweep[0][1] for s in specs if s.sweep}
+    assert fields == {"sensing.pose_noise": (0.0, 0.02, 0.05, 0.1, 0.2),
+                      "sensing.pose_delay": (0.0, 0.05, 0.1, 0.2, 0.5),
+                      "sensing.pose_drop": (0.0, 0.1, 0.3, 0.5)}
+    together = next(s for s in specs if s.name == "random-diff_drive-all")
+    scenario = together.runs()[0][1]
+    assert scenario.sensing == SensingParams(pose_noise=0.05, pose_delay=0.1, pose_drop=0.1)
+    assert scenario.robot.drive == "diff_drive" and len(scenario.robots) == 4
+    assert all(s.strategies == ("paper", "encircle") and s.seeds == 200 for s in specs)
+
+
+def test_the_page_marks_each_target_from_its_runs(page):
+    out, doc = page
+    text = doc.read_text()
+    rows = runs.read_runs(out / "runs.csv").rows
+    # 2 drives x 2 strategies x (5 + 5 + 4 sweep points + 1 together) x 3 seeds
+    assert len(rows) == 2 * 2 * 15 * SEEDS
+    for heading in ("## Targets", "## How far each imperfection can go", "## Figures",
+                    "### paper-diff_drive-all"):
+        assert heading in text
+    verdicts = [line for line in text.splitlines() if line.endswith(("| met |", "| **missed** |"))]
+    assert len(verdicts) == 2 * 2 * 4  # drives x strategies x (three alone, all three)
+    # The together-set of holonomic paper, recomputed from its runs and from the core.
+    mine = [r for r in rows if r.set == "paper-holonomic-all" and r.strategy == "paper"]
+    scenario = dataclasses.replace(load_scenario(default_scenario_path()), sensing=SensingParams(
+        pose_noise=0.05, pose_delay=0.1, pose_drop=0.1))
+    assert [r.iterations for r in mine] == [run(scenario, r.seed).summary["iterations"]
+                                            for r in mine]
+    met = all(r.captured for r in mine) and sum(r.collisions for r in mine) == 0
+    line = next(v for v in verdicts if v.startswith("| all three | paper-holonomic-all | `paper`"))
+    assert line.endswith("| met |" if met else "| **missed** |")
+    for name in ("sweep_sensing.pose_noise.png", "sweep_sensing.pose_delay.png",
+                 "sweep_sensing.pose_drop.png"):
+        assert (doc.parent / "robustness_results" / name).stat().st_size > 1000
+        assert f"(robustness_results/{name})" in text
