@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Run every benchmark, then say which of the issues' targets are met: the headless core
-# (bench_core.py), the demo's profile (bench_demo.py), the node graph (bench_graph.py:
+# (bench_core.py), the world's engines side by side (bench_engines.py), the demo's profile (bench_demo.py), the node graph (bench_graph.py:
 # round-trip floor, lockstep, real time at 20 Hz), our brains in our world and in a stand-in world
-# (bench_worlds.py), the crowd stress (crowd_stress.py), bag play-back (bench_play.py), a
+# (bench_worlds.py), the crowd stress (crowd_stress.py) and its real-time twin with late
+# poses (crowd_realtime.py), bag play-back (bench_play.py), a
 # short soak (soak.py: 2000 lockstep iterations and 60 s in real time; the long one is
 # soak.py's defaults), and the targets (bench_targets.py). Writes each one's JSON into the
 # output folder (default bench/; --out DIR names another). --quick runs every one at small
@@ -47,11 +48,14 @@ if [[ ${#QUICK[@]} -gt 0 ]]; then
 else
     run core python "$REPO/scripts/bench/bench_core.py" --out "$OUT/core.json"
 fi
+run engines python "$REPO/scripts/bench/bench_engines.py" "${QUICK[@]}" --out "$OUT/engines.json"
 # The demo before the graph: its 32 real-time hunters leave a loaded machine behind.
 run demo python "$REPO/scripts/bench/bench_demo.py" "${QUICK[@]}" --out "$OUT/demo.json"
 run graph python "$REPO/scripts/bench/bench_graph.py" "${QUICK[@]}" --out "$OUT/graph.json"
 run worlds python "$REPO/scripts/bench/bench_worlds.py" "${QUICK[@]}" --out "$OUT/worlds.json"
 run crowd python "$REPO/scripts/stress/crowd_stress.py" "${QUICK[@]}" --out "$OUT/crowd.json"
+run crowd_realtime python "$REPO/scripts/stress/crowd_realtime.py" "${QUICK[@]}" \
+    --out "$OUT/crowd_realtime.json"
 run play python "$REPO/scripts/bench/bench_play.py" "${QUICK[@]}" --out "$OUT/play"
 if [[ ${#QUICK[@]} -gt 0 ]]; then
     run soak python "$REPO/scripts/bench/soak.py" --iterations 30 --realtime-seconds 5 --sample 1 \

@@ -2,11 +2,11 @@
 """The issues' measured targets, each met or missed, from the JSON files of ``bench.sh``.
 
 ``python scripts/bench/bench_targets.py DIR`` reads what ``scripts/bench.sh`` wrote into ``DIR``
-(``core.json``, ``graph.json``, ``demo.json``, ``worlds.json``, ``crowd.json``,
-``play/play.json``) and prints one line per target: what it asks, what was measured, and
-``met``, ``missed`` or ``not judged`` (not run, or at sizes below the target's, as in
-``bench.sh --quick``). It judges; it asserts nothing. Exit 0 whatever the verdicts, 2 if
-``DIR`` is missing.
+(``core.json``, ``engines.json``, ``graph.json``, ``demo.json``, ``worlds.json``,
+``crowd.json``, ``crowd_realtime.json``, ``play/play.json``) and prints one line per
+target: what it asks, what was measured, and ``met``, ``missed`` or ``not judged`` (not
+run, or at sizes below the target's, as in ``bench.sh --quick``). It judges; it asserts
+nothing. Exit 0 whatever the verdicts, 2 if ``DIR`` is missing.
 """
 
 from __future__ import annotations
@@ -115,6 +115,16 @@ def agent_step(folder: Path) -> Verdict | None:
             _met(cost < VMAS_AGENT_STEP_SEC))
 
 
+def engines(folder: Path) -> Verdict | None:
+    """Issue 28: MuJoCo headless at most 3x the kinematic engine per control step."""
+    data = _load(folder, "engines.json")
+    if data is None:
+        return None
+    ratios = {r["drive"]: r["ratio"] for r in data["rows"] if r["engine"] == "mujoco"}
+    measured = ", ".join(f"{drive} {ratio:.1f}x" for drive, ratio in ratios.items())
+    return measured, _met(all(ratio <= 3.0 for ratio in ratios.values()))
+
+
 def worlds(folder: Path) -> Verdict | None:
     """Issue 14: in real time, the stand-in world's capture rate and collisions as ours."""
     data = _load(folder, "worlds.json")
@@ -140,6 +150,23 @@ def crowd(folder: Path) -> Verdict | None:
     return measured, SMALL if data["quick"] else "met"
 
 
+def crowd_realtime(folder: Path) -> Verdict | None:
+    """Issue 28: real time, a 16-robot crowd with poses 0.1 s late, no contact."""
+    data = _load(folder, "crowd_realtime.json")
+    if data is None:
+        return None
+    row = next((r for r in data["crowds"] if r["robots"] == 16 and r["complete"]), None)
+    if row is None:
+        return "the 16-robot run did not complete", "missed"
+    measured = (f"{row['contacts']} contacts in {row['iterations']} iterations, poses "
+                f"{data['delay']:g} s late; " + ", ".join(
+                    f"{r['robots']} robots: {r['contacts']}" for r in data["crowds"]
+                    if r["complete"] and r["robots"] != 16))
+    if row["contacts"] or data["delay"] < 0.1:
+        return measured.rstrip("; "), "missed" if row["contacts"] else SMALL
+    return measured.rstrip("; "), SMALL if data["quick"] else "met"
+
+
 def play(folder: Path) -> Verdict | None:
     """Issue 16: play-back with the same messages in order, pace within 5% at rate 1."""
     data = _load(folder, "play/play.json")
@@ -155,7 +182,7 @@ def play(folder: Path) -> Verdict | None:
 
 TARGETS: list[Callable[[Path], Verdict | None]] = [
     demo, lockstep_floor, lockstep_before, realtime(16), realtime(32), hunts, agent_step,
-    worlds, crowd, play]
+    engines, worlds, crowd, crowd_realtime, play]
 
 
 def main() -> int:

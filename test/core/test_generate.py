@@ -14,8 +14,9 @@ from wolfhunt_ros.core.config import (
     scenario_from_dict,
     scenario_to_dict,
 )
+from wolfhunt_ros.core.fidelity import SensingParams
 from wolfhunt_ros.core.generate import random_scenario
-from wolfhunt_ros.core.scenario import PARAM_SECTIONS, RobotParams, SensingParams
+from wolfhunt_ros.core.scenario import PARAM_SECTIONS, RobotParams
 
 
 @settings(max_examples=60)

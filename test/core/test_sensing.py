@@ -17,8 +17,8 @@ from wolfhunt_ros.core.config import (
     with_drive,
 )
 from wolfhunt_ros.core.engine import run
+from wolfhunt_ros.core.fidelity import SensingParams
 from wolfhunt_ros.core.rng import agent_generator
-from wolfhunt_ros.core.scenario import SensingParams
 from wolfhunt_ros.core.sensing import STREAM, Sensing, delay_steps, guarded_apf, stale_steps
 
 PAPER = load_scenario(default_scenario_path())

@@ -32,6 +32,7 @@ LAYERS = [
     "types",
     "schema",
     "strategy",
+    "fidelity",
     "scenario",
     "config",
     "geometry",
@@ -48,6 +49,7 @@ LAYERS = [
     "assignment",
     "encircle",
     "prey",
+    "physics",
     "world",
     "hunter",
     "coordinator",
@@ -58,7 +60,7 @@ LAYERS = [
 ]
 """The core's modules from the bottom up: each may import only those listed before it."""
 
-OUTSIDE_ALLOWED = {"numpy", "yaml"}
+OUTSIDE_ALLOWED = {"numpy", "yaml", "mujoco"}
 """What the core may import beyond itself and the standard library."""
 
 

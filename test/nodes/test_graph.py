@@ -264,3 +264,16 @@ def test_real_time_graph_with_lost_poses_hunts_on(ros_context, tmp_path):
                              max_iterations=4)
     assert summary["complete"] and summary["collisions"] == 0
     assert all(length > 0.0 for length in summary["path_length"].values())
+
+
+@pytest.mark.parametrize("drive", ["holonomic", "diff_drive"])
+def test_a_lockstep_graph_on_mujoco_reproduces_the_core(ros_context, tmp_path, drive):
+    # The world's rigid bodies behind the same topics: the hunters see only poses.
+    data = scenario_to_dict(with_drive(load_scenario(default_scenario_path()), drive))
+    data["max_iterations"], data["world"] = 20, {"engine": "mujoco"}
+    config = tmp_path / "mujoco.yaml"
+    config.write_text(yaml.safe_dump(data))
+    trace, summary, _ = hunt(ros_context, config, 6, tmp_path)
+    expected = run(load_scenario(config), 6)
+    assert trace == expected.trace
+    assert summary == expected.summary

@@ -11,7 +11,8 @@ import argparse
 import textwrap
 
 from .core.config import option_name
-from .core.scenario import PreyParams, SensingParams
+from .core.fidelity import ENGINES, SensingParams
+from .core.scenario import PreyParams
 from .core.schema import params_of
 from .core.strategy import DEFAULT_STRATEGY, STRATEGIES
 from .core.summary import Summary
@@ -54,6 +55,13 @@ def add_hunt_options(parser: argparse.ArgumentParser, extra_prey: str = "") -> N
     parser.add_argument("--prey-speed-ratio", type=float, metavar="R", help="evasive prey's "
                         "speed as a fraction of robot.max_speed (overrides the file's "
                         "prey.speed_ratio)")
+
+
+def add_engine_option(parser: argparse.ArgumentParser | argparse._ArgumentGroup) -> None:
+    """``--engine``: the override of the config's ``world.engine``."""
+    parser.add_argument("--engine", metavar="NAME", help="the world's engine (overrides the "
+                        f"file's world.engine): {', '.join(ENGINES)} (rigid bodies in MuJoCo; "
+                        "docs/physics.md)")
 
 
 def add_sensing_options(parser: argparse.ArgumentParser) -> None:

@@ -5,8 +5,8 @@ overrides and writes them back.
 
 A scenario file is YAML. Five keys are fixed so that scenario files written elsewhere work
 (``workspace``, ``target``, ``robots``, ``obstacles``, ``seed``); the algorithm's parameters
-live in the sections ``wsa``, ``apf``, ``robot``, ``timing``, ``capture``, ``prey`` and
-``sensing``, plus
+live in the sections ``wsa``, ``apf``, ``robot``, ``timing``, ``capture``, ``prey``,
+``sensing`` and ``world`` (the engine), plus
 the top-level ``max_iterations`` and ``strategy`` (a name of
 :data:`~wolfhunt_ros.core.strategy.STRATEGIES`). ``target.start`` is one point, or a list
 of points for several prey. Every parameter is described once, as a
@@ -29,23 +29,22 @@ from typing import Any
 
 import yaml
 
+from .fidelity import ENGINES, SensingParams
 from .scenario import (
     DIFF_DRIVE,
     DRIVES,
     MAX_ITERATIONS_BOUND,
     PARAM_SECTIONS,
-    POSITIVE,
     SEED_BOUND,
     Obstacle,
     PreyParams,
     RobotParams,
     RobotSpec,
     Scenario,
-    SensingParams,
     TargetSpec,
     Workspace,
 )
-from .schema import Bound, ConfigError, params_of
+from .schema import POSITIVE, Bound, ConfigError, params_of
 from .strategy import DEFAULT_STRATEGY, STRATEGIES
 
 TOP_LEVEL_KEYS = ("workspace", "target", "robots", "obstacles", "seed", "max_iterations",
@@ -260,6 +259,20 @@ def _check_cross_fields(scenario: Scenario) -> None:
                           f"decision_period x control_rate = {steps:g} is not a whole "
                           "number of control steps",
                           "values whose product is a positive integer")
+    world = scenario.world
+    substeps = scenario.control_period / world.timestep
+    if substeps < 1 or abs(substeps - round(substeps)) > 1e-9:
+        raise ConfigError("world.timestep", f"{world.timestep!r} s does not divide the "
+                          f"control period ({scenario.control_period:g} s) into whole steps",
+                          "the control period over a positive integer")
+    radius = scenario.robot.radius
+    if world.track >= 2.0 * radius:
+        raise ConfigError("world.track", f"{world.track!r} puts the wheels outside the body "
+                          f"(robot.radius {radius:g})", f"below 2 x robot.radius = "
+                          f"{2 * radius:g}")
+    if world.wheel_radius >= radius:
+        raise ConfigError("world.wheel_radius", f"{world.wheel_radius!r} is not below "
+                          f"robot.radius {radius:g}", f"below {radius:g}")
 
 
 def option_name(field_name: str) -> str:
@@ -271,6 +284,7 @@ def load_with_overrides(config: str | Path | None, *, seed: int | None = None,
                         max_iterations: int | None = None, strategy: str | None = None,
                         motion: str | None = None, speed_ratio: float | None = None,
                         drive: str | None = None, sensing: Mapping[str, float] | None = None,
+                        engine: str | None = None,
                         name_of: Callable[[str], str] = option_name) -> Scenario:
     """The scenario file ``config`` (``None`` or empty: the paper's) with overrides applied.
 
@@ -290,7 +304,17 @@ def load_with_overrides(config: str | Path | None, *, seed: int | None = None,
     scenario = with_hunt_overrides(scenario, strategy, motion, speed_ratio, name_of)
     if sensing:
         scenario = with_sensing(scenario, sensing, name_of)
+    if engine is not None:
+        scenario = with_engine(scenario, engine, name_of("engine"))
     return scenario if drive is None else with_drive(scenario, drive, name_of("drive"))
+
+
+def with_engine(scenario: Scenario, engine: str, name: str = "engine") -> Scenario:
+    """The scenario with ``world.engine`` set to ``engine`` (``name`` names it in errors)."""
+    if engine not in ENGINES:
+        raise ConfigError(name, f"{engine!r} is not a known choice", ", ".join(ENGINES))
+    return dataclasses.replace(scenario, world=dataclasses.replace(scenario.world,
+                                                                   engine=engine))
 
 
 def with_sensing(scenario: Scenario, values: Mapping[str, float],

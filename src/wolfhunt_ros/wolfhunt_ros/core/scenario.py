@@ -13,11 +13,9 @@ import functools
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
-from .schema import Bound, param
+from .fidelity import EngineParams, SensingParams
+from .schema import POSITIVE, Bound, param
 from .strategy import DEFAULT_STRATEGY
-
-POSITIVE = Bound(0.0, None, low_open=True)
-
 
 HOLONOMIC = "holonomic"
 
@@ -282,56 +280,6 @@ class PreyParams:
     )
 
 
-NON_NEGATIVE = Bound(0.0, None)
-
-
-@dataclass(frozen=True)
-class SensingParams:
-    """What the team sees of the world: the poses it is sent, noisy, late and lost.
-
-    Beyond the paper, whose robots know every pose exactly and at once. The world applies
-    them to every pose it publishes (the robots' and the prey's), the headless loop to what
-    its hunters and coordinator see (:mod:`~wolfhunt_ros.core.sensing`); the trace, the
-    capture and the contacts stay the truth's. All zero (the default): the paper's exact
-    poses.
-    """
-
-    pose_noise: float = param(
-        0.0,
-        symbol="σ_p",
-        unit="units",
-        bound=NON_NEGATIVE,
-        description="standard deviation of the Gaussian noise on each coordinate of a "
-        "published position (the result is kept inside the workspace)",
-        why="the paper's exact poses",
-    )
-    yaw_noise: float = param(
-        0.0,
-        symbol="σ_θ",
-        unit="rad",
-        bound=NON_NEGATIVE,
-        description="diff_drive: standard deviation of the Gaussian noise on a published "
-        "heading",
-        why="the paper's exact poses",
-    )
-    pose_delay: float = param(
-        0.0,
-        unit="s",
-        bound=NON_NEGATIVE,
-        description="age of a pose when it is published: the world sends the state of "
-        "this long ago, rounded up to whole control steps (it publishes once per step)",
-        why="the paper's poses, known at once",
-    )
-    pose_drop: float = param(
-        0.0,
-        unit="-",
-        bound=Bound(0.0, 1.0, high_open=True),
-        description="probability that a published pose is lost (each robot's and prey's, "
-        "each step, independently); a receiver keeps the last one it got",
-        why="the paper's poses, never lost",
-    )
-
-
 @dataclass(frozen=True)
 class Workspace:
     """The rectangular workspace."""
@@ -404,6 +352,7 @@ class Scenario:
     capture: CaptureParams = field(default_factory=CaptureParams)
     prey: PreyParams = field(default_factory=PreyParams)
     sensing: SensingParams = field(default_factory=SensingParams)
+    world: EngineParams = field(default_factory=EngineParams)
     strategy: str = DEFAULT_STRATEGY
 
     # Computed once (the hot loops read them at every step); a frozen dataclass keeps
@@ -432,6 +381,7 @@ PARAM_SECTIONS: dict[str, type] = {
     "capture": CaptureParams,
     "prey": PreyParams,
     "sensing": SensingParams,
+    "world": EngineParams,
 }
 
 

@@ -61,6 +61,13 @@ class Bound:
         return f"{left}{end(self.low, '-inf')}, {end(self.high, 'inf')}{right}"
 
 
+POSITIVE = Bound(0.0, None, low_open=True)
+"""``(0, inf)``."""
+
+NON_NEGATIVE = Bound(0.0, None)
+"""``[0, inf)``."""
+
+
 @dataclass(frozen=True)
 class Param:
     """One parameter: its default, what it means, and what it may be.

@@ -66,8 +66,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from .drive import wrap_headings, yaw_quaternions
+from .fidelity import SensingParams
 from .rng import agent_generator
-from .scenario import ApfParams, Scenario, SensingParams
+from .scenario import ApfParams, Scenario
 from .types import Array, Point
 
 STREAM = "sensing"

@@ -19,6 +19,7 @@ import numpy as np
 from .apf import PYTHON_PAIRS
 from .drive import drive_of, yaw, yaw_quaternions
 from .geometry import in_obstacle, obstacle_array, widest_gap, wrap
+from .physics import engine_of
 from .prey import (
     PREY_MODELS,
     prey_name,
@@ -202,6 +203,7 @@ class World:
         self.positions: Array = np.array([r.start for r in scenario.robots], dtype=np.float64)
         self.drive = drive_of(scenario)
         self.headings: Array | None = self.drive.start_headings(scenario)
+        self.engine = engine_of(scenario, self.headings)
         self.targets: list[Point] = list(scenario.target.starts)
         self.caught: list[int | None] = [None] * len(self.targets)
         self.encircling: list[tuple[str, ...]] = [()] * len(self.targets)
@@ -248,7 +250,8 @@ class World:
         takes each within the robot's limits (speed, turn rate, and the change from the
         command it applied at the step before, eq. D5), whoever sent it
         (:meth:`~.drive.Drive.limit`; each one beyond them is counted in :attr:`saturated`),
-        and integrates them (:meth:`~.drive.Drive.integrate`).
+        and the world's engine moves the robots by them (:mod:`~wolfhunt_ros.core.physics`:
+        the drive's kinematics, or MuJoCo's rigid bodies).
         """
         previous = self.positions
         scenario = self.scenario
@@ -258,9 +261,8 @@ class World:
         self.last_saturated = tuple(n for n, s in zip(self.names, saturated, strict=True) if s)
         for i, was in enumerate(saturated):
             self.saturated[i] += was
-        self.positions, self.headings = self.drive.integrate(
-            previous, self.headings, velocities, scenario.control_period, scenario.workspace,
-            scenario.robot.radius)
+        self.positions, self.headings = self.engine.step(previous, self.headings, velocities,
+                                                         self.targets)
         self.metrics.observe(self.positions, previous)
         self.step += 1
 

@@ -44,6 +44,7 @@ from ..cli import (
     EXIT_INCOMPLETE,
     HELP_WIDTH,
     PREY_MOTIONS,
+    add_engine_option,
     add_hunt_options,
     add_sensing_options,
     counted,
@@ -115,6 +116,7 @@ def _parser() -> argparse.ArgumentParser:
     parser.add_argument("--realtime", action="store_true",
                         help="fixed control rate instead of lockstep")
     add_hunt_options(parser, f", or {TELEOP}: the prey obeys a Twist on /target/cmd_vel")
+    add_engine_option(parser)
     add_sensing_options(parser)
     parser.add_argument("--timeout", type=float, default=600.0,
                         help="wall-clock limit of the whole run in seconds (default 600)")
@@ -274,6 +276,7 @@ def _settings(args: argparse.Namespace) -> tuple[Scenario, Path]:
                           ", ".join((*PREY_MOTIONS, TELEOP)))
     if args.no_world:
         theirs = {"prey": "the prey is", "prey_speed_ratio": "the prey is",
+                  "engine": "the physics is",
                   **{name: "the poses are" for name in sensing_overrides(args)}}
         for option, what in theirs.items():
             if getattr(args, option) is not None:
@@ -283,7 +286,7 @@ def _settings(args: argparse.Namespace) -> tuple[Scenario, Path]:
     scenario = load_with_overrides(
         config, seed=args.seed, max_iterations=args.max_iterations, strategy=args.strategy,
         motion=None if args.prey == TELEOP else args.prey, speed_ratio=args.prey_speed_ratio,
-        sensing=sensing_overrides(args))
+        sensing=sensing_overrides(args), engine=args.engine)
     if args.prey == TELEOP and len(scenario.target.starts) > 1:
         raise ConfigError("--prey", f"{TELEOP} drives one prey, and the config has "
                           f"{len(scenario.target.starts)}", ", ".join(PREY_MOTIONS))

@@ -42,7 +42,13 @@ from typing import Any
 
 from tqdm import tqdm
 
-from ..cli import EXIT_BAD_INPUT, PREY_MOTIONS, add_sensing_options, sensing_overrides
+from ..cli import (
+    EXIT_BAD_INPUT,
+    PREY_MOTIONS,
+    add_engine_option,
+    add_sensing_options,
+    sensing_overrides,
+)
 from ..core.config import ConfigError, default_scenario_path
 from ..core.engine import run
 from ..core.io import write_json
@@ -240,8 +246,9 @@ def _parser() -> argparse.ArgumentParser:
     parser.add_argument("--out", required=True, help="output folder (new or empty)")
     parser.add_argument("--preset", choices=sorted(PRESETS), help="a predefined set of "
                         "experiments (results: the measurement of docs/results.md; "
-                        "sensitivity: the parameter sweeps of docs/sensitivity.md); "
-                        "replaces the set options")
+                        "sensitivity: the parameter sweeps of docs/sensitivity.md; "
+                        "robustness: noisy, late and lost poses on both engines, "
+                        "docs/robustness_results.md); replaces the set options but --seeds")
     parser.add_argument("--sets", nargs="+", metavar="NAME", help="with --preset: run only "
                         "these of its sets (by name)")
     sets = parser.add_argument_group("sets (without --preset)")
@@ -257,8 +264,9 @@ def _parser() -> argparse.ArgumentParser:
     sets.add_argument("--size", type=float, default=20.0,
                       help="side of the random scenes' square workspace (default 20)")
     sets.add_argument("--prey-count", type=int, default=1, help="prey per random scene")
-    sets.add_argument("--seeds", type=int, default=100,
-                      help="seeds per scenario file (default 100)")
+    sets.add_argument("--seeds", type=int,
+                      help="seeds per scenario file (default 100); with --preset, the seeds "
+                      "(or random scenes) of every set of the preset instead of its own")
     sets.add_argument("--first-seed", type=int, default=0, help="first seed (default 0)")
     sets.add_argument("--prey", choices=PREY_MOTIONS, help="prey motion override")
     sets.add_argument("--prey-speed-ratio", type=float, nargs="+", default=[],
@@ -270,6 +278,7 @@ def _parser() -> argparse.ArgumentParser:
                       "FIELD=START:STOP:COUNT (COUNT values, both ends included) or "
                       "FIELD=V1,V2,...; a field is a parameter of the scenario file, e.g. "
                       "wsa.step_factor or apf.repulsion")
+    add_engine_option(sets)
     add_sensing_options(parser)
     parser.add_argument("--strategies", nargs="+",
                         help=f"strategies to compare (default all: {' '.join(STRATEGIES)})")
@@ -283,7 +292,7 @@ def _parser() -> argparse.ArgumentParser:
     return parser
 
 
-SET_OPTIONS = ("config", "random", "prey", "max_iterations", "sweep")
+SET_OPTIONS = ("config", "random", "prey", "max_iterations", "sweep", "engine")
 
 
 def specs_from_args(args: argparse.Namespace) -> list[SetSpec]:
@@ -296,9 +305,13 @@ def specs_from_args(args: argparse.Namespace) -> list[SetSpec]:
         if given or args.prey_speed_ratio:
             raise ConfigError("--preset", f"it sets the experiments itself, but "
                               f"{', '.join(given) or '--prey-speed-ratio'} was given",
-                              "--preset with only --sets, --out, --strategies, --jobs, "
-                              "--cluster, --doc")
+                              "--preset with only --sets, --seeds, --out, --strategies, "
+                              "--jobs, --cluster, --doc")
         specs = PRESETS[args.preset].sets()
+        if args.seeds is not None:
+            if args.seeds < 1:
+                raise ConfigError("--seeds", f"{args.seeds} is too small", "an integer >= 1")
+            specs = [dataclasses.replace(spec, seeds=args.seeds) for spec in specs]
         if args.strategies and all(spec.strategies for spec in specs):
             raise ConfigError("--strategies", f"the {args.preset} preset sets the strategies "
                               "of each of its sets", f"--preset {args.preset} without "
@@ -311,7 +324,8 @@ def specs_from_args(args: argparse.Namespace) -> list[SetSpec]:
                                   f"{args.preset}", ", ".join(names))
             specs = [spec for spec in specs if spec.name in args.sets]
         return specs
-    checks = [("--seeds", args.seeds, 1), ("--prey-count", args.prey_count, 1),
+    seeds = 100 if args.seeds is None else args.seeds
+    checks = [("--seeds", seeds, 1), ("--prey-count", args.prey_count, 1),
               ("--first-seed", args.first_seed, 0),
               *(("--robots", n, 3 * args.prey_count) for n in args.robots)]
     if args.random is not None:
@@ -330,8 +344,8 @@ def specs_from_args(args: argparse.Namespace) -> list[SetSpec]:
                           "--prey evasive|maxmin|voronoi --prey-speed-ratio R [R ...]")
     common = {"prey": args.prey, "max_iterations": args.max_iterations,
               "first_seed": args.first_seed, "sweep": parse_sweep(args.sweep),
-              "sensing": tuple(sensing_overrides(args).items())}
-    specs = [SetSpec(Path(c).stem, c, seeds=args.seeds, **common) for c in args.config]
+              "sensing": tuple(sensing_overrides(args).items()), "engine": args.engine}
+    specs = [SetSpec(Path(c).stem, c, seeds=seeds, **common) for c in args.config]
     if args.random:
         suffix = f"-{args.prey_count}prey" if args.prey_count > 1 else ""
         specs += [SetSpec(f"random-{n}{suffix}", robots=n, seeds=args.random,
@@ -339,7 +353,7 @@ def specs_from_args(args: argparse.Namespace) -> list[SetSpec]:
                           obstacle_radius=tuple(args.obstacle_radius),
                           prey_count=args.prey_count, **common) for n in args.robots]
     if not specs:
-        specs = [SetSpec("paper", str(default_scenario_path()), seeds=args.seeds, **common)]
+        specs = [SetSpec("paper", str(default_scenario_path()), seeds=seeds, **common)]
     if args.prey_speed_ratio:
         specs = [dataclasses.replace(s, name=f"{s.name}-{args.prey}-{r:g}", speed_ratio=r)
                  for s in specs for r in args.prey_speed_ratio]

@@ -14,6 +14,7 @@ from pathlib import Path
 from typing import Any
 
 from ..core.config import default_scenario_path, field_value, load_with_overrides
+from ..core.fidelity import ENGINES
 from ..core.generate import random_scenario
 from ..core.scenario import DIFF_DRIVE, DRIVES, Scenario
 from . import robustness, sensitivity, sensitivity_page
@@ -38,6 +39,7 @@ class SetSpec:
     speed_ratio: float | None = None
     max_iterations: int | None = None
     drive: str | None = None
+    engine: str | None = None
     sensing: tuple[tuple[str, float], ...] = ()
     """Fields of the ``sensing`` section set for every run, ``(name, value)``."""
     sweep: tuple[Axis, ...] = ()
@@ -59,7 +61,8 @@ class SetSpec:
         """The set's scenario before a scene is drawn or a grid point applied."""
         return load_with_overrides(self.config, max_iterations=self.max_iterations,
                                    motion=self.prey, speed_ratio=self.speed_ratio,
-                                   drive=self.drive, sensing=dict(self.sensing))
+                                   drive=self.drive, sensing=dict(self.sensing),
+                                   engine=self.engine)
 
     def runs(self) -> list[tuple[str, Scenario, int, Point]]:
         """Every run of the set: ``(scenario label, scenario, seed, grid point)``.
@@ -157,20 +160,23 @@ def sensitivity_preset() -> list[SetSpec]:
 def robustness_preset() -> list[SetSpec]:
     """The measurement of ``docs/robustness_results.md`` (:mod:`wolfhunt_ros.study.robustness`).
 
-    On the paper's scene and on random scenes, with each drive: a sweep per study of
-    :data:`~wolfhunt_ros.study.robustness.SWEEPS`, and a set of the three imperfections
-    together at :data:`~wolfhunt_ros.study.robustness.TARGET`.
+    On each engine, on the paper's scene and on random scenes, with each drive: a sweep per
+    study of :data:`~wolfhunt_ros.study.robustness.SWEEPS`, and a set of the three
+    imperfections together at :data:`~wolfhunt_ros.study.robustness.TARGET`.
     """
     scenes: dict[str, dict[str, Any]] = {"paper": {"config": str(default_scenario_path())},
                                          "random": {"robots": robustness.RANDOM_ROBOTS}}
     sets = []
-    for scene, kwargs in scenes.items():
-        for drive in DRIVES:
-            common = {"seeds": robustness.SEEDS, "drive": drive,
-                      "strategies": robustness.STRATEGIES, **kwargs}
-            sets += [SetSpec(f"{scene}-{drive}-{study}", sweep=((field, values),), **common)
-                     for study, field, values in robustness.SWEEPS]
-            sets.append(SetSpec(f"{scene}-{drive}-all", sensing=robustness.TARGET, **common))
+    for engine in ENGINES:
+        for scene, kwargs in scenes.items():
+            for drive in DRIVES:
+                common = {"seeds": robustness.SEEDS, "drive": drive, "engine": engine,
+                          "strategies": robustness.STRATEGIES, **kwargs}
+                sets += [SetSpec(robustness.set_name(scene, drive, engine, study),
+                                 sweep=((field, values),), **common)
+                         for study, field, values in robustness.SWEEPS]
+                sets.append(SetSpec(robustness.set_name(scene, drive, engine, "all"),
+                                    sensing=robustness.TARGET, **common))
     return sets
 
 

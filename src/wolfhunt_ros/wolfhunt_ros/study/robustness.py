@@ -3,11 +3,13 @@
 The preset (:func:`~wolfhunt_ros.study.presets.robustness_preset`) sweeps each of the
 ``sensing`` section's noise, delay and loss alone (:data:`SWEEPS`, the other two at zero)
 and runs all three together at the targets' values (:data:`TARGET`), on the paper's scene
-and on random scenes, with both drives, for ``paper`` and ``encircle``
-(:data:`STRATEGIES`). The page (:func:`write_page`, ``docs/robustness_results.md``) marks
-each target met or missed: with each of the three alone and all together on the paper's
-scene, at least :data:`TARGET_RATE` of the runs captured and no contact. Everything runs on
-the kinematic engine (the only one yet).
+and on random scenes, with both drives and both engines (kinematic, MuJoCo), for ``paper``
+and ``encircle`` (:data:`STRATEGIES`). The page (:func:`write_page`,
+``docs/robustness_results.md``) marks each target met or missed: with each of the three
+alone and all together on the paper's scene, at least :data:`TARGET_RATE` of the runs
+captured and no contact; on MuJoCo with exact poses, diff-drive robots on the paper's
+scene capture at least :data:`MUJOCO_RATE` of the runs without a contact, their median
+capture within :data:`MUJOCO_MEDIAN` of the kinematic engine's.
 """
 
 from __future__ import annotations
@@ -16,13 +18,14 @@ import shutil
 from pathlib import Path
 from typing import Any
 
+from ..core.fidelity import ENGINES, KINEMATIC, MUJOCO
 from ..core.io import write_text
-from ..core.scenario import DRIVES
+from ..core.scenario import DIFF_DRIVE, DRIVES
 from .report import Figures, _it, _pct, group_table, where
 from .runs import Rows
 
 SEEDS = 200
-"""Seeds (random scenes: scenes) per set and grid point."""
+"""Seeds (random scenes: scenes) per set and grid point; the targets ask this many."""
 
 SWEEPS: tuple[tuple[str, str, tuple[float, ...]], ...] = (
     ("noise", "sensing.pose_noise", (0.0, 0.02, 0.05, 0.1, 0.2)),
@@ -38,36 +41,87 @@ TARGET: tuple[tuple[str, float], ...] = (
 TARGET_RATE = 0.95
 """The capture rate a target asks for (with no contact)."""
 
+MUJOCO_RATE = 0.99
+"""The capture rate of ``paper`` on MuJoCo, diff-drive robots, the paper's scene."""
+
+MUJOCO_MEDIAN = 0.2
+"""How far MuJoCo's median capture may be from the kinematic engine's (a share of it)."""
+
 STRATEGIES = ("paper", "encircle")
 
 RANDOM_ROBOTS = 4
 """Robots of the random scenes (the results page's random-4 scenes)."""
 
 
+def set_name(scene: str, drive: str, engine: str, study: str) -> str:
+    """A set's name: ``paper-diff_drive-noise``, ``random-holonomic-mujoco-all``."""
+    return "-".join((scene, drive, *(() if engine == KINEMATIC else (engine,)), study))
+
+
+def _group(summary: dict[str, Any], set_name: str, strategy: str,
+           point: dict[str, Any] | None = None) -> dict[str, Any] | None:
+    """The group of a set and strategy (at a grid point, for a swept set)."""
+    return next((g for g in summary["groups"] if g["set"] == set_name
+                 and g["strategy"] == strategy
+                 and (point is None or g.get("point") == point)), None)
+
+
 def _target_rows(summary: dict[str, Any]) -> list[tuple[str, dict[str, Any], bool]]:
-    """Each target's group: its condition, the group, and whether it is met."""
+    """Each sensing target's group: its condition, the group, and whether it is met."""
     wanted = dict(TARGET)
     found = []
-    for drive in DRIVES:
-        for strategy in STRATEGIES:
-            for study, field, _ in SWEEPS:
-                key = field.split(".")[1]
-                for g in summary["groups"]:
-                    if (g["set"] == f"paper-{drive}-{study}" and g["strategy"] == strategy
-                            and g["point"][field] == wanted[key]):
-                        found.append((f"{key} {wanted[key]:g}", g))
-            for g in summary["groups"]:
-                if g["set"] == f"paper-{drive}-all" and g["strategy"] == strategy:
-                    found.append(("all three", g))
+    for engine in ENGINES:
+        for drive in DRIVES:
+            for strategy in STRATEGIES:
+                for study, field, _ in SWEEPS:
+                    key = field.split(".")[1]
+                    group = _group(summary, set_name("paper", drive, engine, study), strategy,
+                                   {field: wanted[key]})
+                    if group is not None:
+                        found.append((f"{key} {wanted[key]:g}", group))
+                group = _group(summary, set_name("paper", drive, engine, "all"), strategy)
+                if group is not None:
+                    found.append(("all three", group))
     return [(condition, g, g["capture_rate"] >= TARGET_RATE and g["collisions"] == 0)
             for condition, g in found]
+
+
+def mujoco_target(summary: dict[str, Any]) -> list[str]:
+    """MuJoCo against the kinematic engine, exact poses, diff-drive robots, paper's scene."""
+    study, field, _ = SWEEPS[0]
+    exact = {field: 0.0}
+    kinematic = _group(summary, set_name("paper", DIFF_DRIVE, KINEMATIC, study), "paper", exact)
+    mujoco = _group(summary, set_name("paper", DIFF_DRIVE, MUJOCO, study), "paper", exact)
+    if kinematic is None or mujoco is None:
+        return ["Not run: it needs the paper scene's diff-drive sets on both engines."]
+    k_median, m_median = (kinematic["capture_iteration_median"],
+                          mujoco["capture_iteration_median"])
+    close = (k_median is not None and m_median is not None
+             and abs(m_median - k_median) <= MUJOCO_MEDIAN * k_median)
+    met = mujoco["capture_rate"] >= MUJOCO_RATE and mujoco["collisions"] == 0 and close
+    low, high = mujoco["capture_rate_ci95"]
+    return [f"MuJoCo, exact poses, diff-drive robots, the paper's scene, `paper`: at least "
+            f"{100 * MUJOCO_RATE:.0f}% captured, no contact, the median capture within "
+            f"{100 * MUJOCO_MEDIAN:.0f}% of the kinematic engine's: "
+            f"{'met' if met else '**missed**'}. Captured {_pct(mujoco['capture_rate'])} "
+            f"({_pct(low)}-{_pct(high)}), {mujoco['collisions']} contacts, median capture "
+            f"{_it(m_median)} against {_it(k_median)}."]
+
+
+def seeds_run(summary: dict[str, Any]) -> str:
+    """The seeds each set ran, and what the targets ask when that is fewer."""
+    seeds = sorted({spec["seeds"] for spec in summary["sets"]})
+    ran = ", ".join(str(n) for n in seeds)
+    return ran if min(seeds) >= SEEDS else f"{ran} (the targets ask {SEEDS}: the verdicts " \
+        "below are of this smaller run)"
 
 
 def targets(summary: dict[str, Any]) -> list[str]:
     """The targets' table: each condition, drive and strategy, met or missed."""
     lines = [f"Each imperfection alone and all three together (noise σ 0.05 units, delay "
              f"0.1 s, loss 0.1), paper scene, {SEEDS} seeds: at least "
-             f"{100 * TARGET_RATE:.0f}% captured and no contact.", "",
+             f"{100 * TARGET_RATE:.0f}% captured and no contact. Seeds run: "
+             f"{seeds_run(summary)}.", "",
              "| condition | set | strategy | capture rate (95% CI) | median capture "
              "iteration | contacts | target |", "| --- | --- | --- | --- | --- | --- | --- |"]
     for condition, g, met in _target_rows(summary):
@@ -124,15 +178,16 @@ def write_page(path: Path, summary: dict[str, Any], rows: Rows, figures: Figures
         "coordinate, a delay of `pose_delay` (rounded up to whole control steps of 0.1 s), "
         "and each pose lost with probability `pose_drop`. Each is swept alone (the others "
         "0), and all three are run together at the targets' values.", "",
-        f"- **Scenes**: the paper's (`paper.yaml`, seeds 0-{SEEDS - 1}) and random "
-        f"20 x 20 scenes with {RANDOM_ROBOTS} robots and 6-12 obstacles ({SEEDS} scenes), "
-        "each on both drives (`holonomic`, `diff_drive`).",
+        f"- **Scenes**: the paper's (`paper.yaml`) and random 20 x 20 scenes with "
+        f"{RANDOM_ROBOTS} robots and 6-12 obstacles; seeds (scenes) per set: "
+        f"{seeds_run(summary)}; "
+        "each on both drives (`holonomic`, `diff_drive`) and both engines (`kinematic`, "
+        "`mujoco`: rigid bodies, [physics](physics.md)); a set's name says which.",
         f"- **Strategies**: {', '.join(f'`{s}`' for s in STRATEGIES)}.",
-        "- **Engine**: the kinematic one (the only one yet).",
         "- **Capture rate** with its 95% Wilson interval, **median capture iteration** "
         "over the captured runs, **contacts**: contact events, a body entering an obstacle "
         "or another body, judged on the true poses.", "",
-        "## Targets", "", *targets(summary), "",
+        "## Targets", "", *targets(summary), "", *mujoco_target(summary), "",
         "## How far each imperfection can go", "", *degradation(summary), "",
         "## Figures", ""]
     for title, figure in figures:

@@ -10,6 +10,7 @@ from collections.abc import Sequence
 from ..cli import (
     EXIT_BAD_INPUT,
     HELP_WIDTH,
+    add_engine_option,
     add_hunt_options,
     add_sensing_options,
     result_line,
@@ -34,6 +35,7 @@ def _parser() -> argparse.ArgumentParser:
                         help="iteration limit (overrides the file's max_iterations; it is "
                         "also the max_iteration of eq. 7)")
     add_hunt_options(parser)
+    add_engine_option(parser)
     add_sensing_options(parser)
     parser.add_argument("--summary", help="write the run's summary here (JSON)")
     parser.add_argument("--trace", help="write one line per iteration here (JSON Lines)")
@@ -47,7 +49,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         scenario = load_with_overrides(
             args.config, seed=args.seed, max_iterations=args.max_iterations,
             strategy=args.strategy, motion=args.prey, speed_ratio=args.prey_speed_ratio,
-            sensing=sensing_overrides(args))
+            sensing=sensing_overrides(args), engine=args.engine)
     except ConfigError as exc:
         print(f"wolfhunt-sim: error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
