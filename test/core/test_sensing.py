@@ -142,3 +142,11 @@ def test_s6_the_guard_divides_its_fraction_among_the_steps_a_pose_governs():
     assert late.clearance_step == 0.5 / 3
     assert dataclasses.replace(late, clearance_step=0.5) == apf  # nothing else changes
     assert guarded_apf(apf, SensingParams(pose_noise=0.2), 0.1) is apf  # exact timing
+
+
+def test_s6_a_real_time_hunter_counts_the_tick_its_command_waits():
+    # Exact poses, but the command is applied a step after the poses it answers: s = 1.
+    assert guarded_apf(PAPER.apf, SensingParams(), 0.1, 1).clearance_step == 0.5 / 2
+    # With poses a step late too: s = 2.
+    assert guarded_apf(PAPER.apf, SensingParams(pose_delay=0.1), 0.1, 1).clearance_step \
+        == 0.5 / 3

@@ -277,3 +277,24 @@ def test_a_lockstep_graph_on_mujoco_reproduces_the_core(ros_context, tmp_path, d
     expected = run(load_scenario(config), 6)
     assert trace == expected.trace
     assert summary == expected.summary
+
+
+@pytest.mark.parametrize("mode", ["lockstep", "realtime"])
+def test_a_hunter_hears_only_the_poses_the_world_publishes_never_its_truth(ros_context,
+                                                                            tmp_path, mode):
+    # Under imperfect sensing the truth is in the world's trace and markers only: a hunter
+    # subscribes to the published poses (odometry in lockstep), the roles, the status and,
+    # in lockstep, the step barrier, and to nothing else.
+    graph = build_graph(ros_context, str(default_scenario_path()), 0, {"mode": mode})
+    try:
+        scenario = load_scenario(default_scenario_path())
+        pose = "odom" if mode == "lockstep" else "pose"
+        allowed = {*(f"/{n}/{pose}" for n in scenario.robot_names), f"/target/{pose}",
+                   "/wolfhunt/roles", "/wolfhunt/status",
+                   *(("/wolfhunt/step",) if mode == "lockstep" else ())}
+        for hunter in graph.hunters:
+            heard = {name for name, _ in hunter.get_subscriber_names_and_types_by_node(
+                hunter.get_name(), hunter.get_namespace())}
+            assert heard == allowed, hunter.get_namespace()
+    finally:
+        graph.destroy()

@@ -34,7 +34,7 @@ from .wsa import Behaviour, Decision, RoleState, decide
 def command_velocity(scenario: Scenario, positions: Array, virtual_targets: Array,
                      self_indices: NDArray[np.int64], robot_positions: Array,
                      obstacles: Array, orientations: Array | None = None,
-                     previous: Array | None = None) -> Array:
+                     previous: Array | None = None, lag: int = 0) -> Array:
     """The commands of the rows ``positions`` under the scenario's strategy and drive.
 
     With repulsion, the APF of :func:`~wolfhunt_ros.core.apf.apf_field` with its clearance
@@ -48,10 +48,10 @@ def command_velocity(scenario: Scenario, positions: Array, virtual_targets: Arra
     rows' ``previous`` commands (what each robot was sent last), each command changes by
     at most ``robot.max_accel`` times the control period (eqs. D5-D6 of
     :mod:`~wolfhunt_ros.core.drive`). The clearance guard's fraction is divided by how late
-    the poses may be (eqs. S5-S6 of :mod:`~wolfhunt_ros.core.sensing`).
+    the poses may be, ``lag`` steps more (eqs. S5-S6 of :mod:`~wolfhunt_ros.core.sensing`).
     """
     robot = scenario.robot
-    apf = guarded_apf(scenario.apf, scenario.sensing, scenario.control_period)
+    apf = guarded_apf(scenario.apf, scenario.sensing, scenario.control_period, lag)
     drive = drive_of(scenario)
     repulsion = STRATEGIES[scenario.strategy].repulsion
     max_change = robot.max_accel * scenario.control_period
@@ -100,9 +100,13 @@ def follow(virtual_target: Point, then: Point, now: Point, elapsed: float,
 
 
 class HunterBrain:
-    """The decision state of robot ``name``: its random stream, roles and decision."""
+    """The decision state of robot ``name``: its random stream, roles and decision.
 
-    def __init__(self, scenario: Scenario, name: str, seed: int) -> None:
+    ``lag``: control steps between the poses a command answers and the step it is applied
+    at, beyond the poses' own age (1 for a real-time hunter; eq. S6).
+    """
+
+    def __init__(self, scenario: Scenario, name: str, seed: int, lag: int = 0) -> None:
         self.scenario = scenario
         self.name = name
         self.index = scenario.robot_names.index(name)
@@ -115,6 +119,7 @@ class HunterBrain:
         self._decided_for: Point = (0.0, 0.0)  # the prey's position at the last decision
         self._decided_step = 0
         self.last_command: tuple[float, float] = (0.0, 0.0)  # what it sent last (at rest)
+        self._lag = lag
 
     def decide(self, iteration: int, positions: Array, target: Point,
                roles: RoleState) -> Decision:
@@ -214,6 +219,6 @@ class HunterBrain:
                              self._obstacles,
                              None if orientations is None
                              else orientations[self.index:self.index + 1],
-                             np.array([self.last_command], dtype=np.float64))
+                             np.array([self.last_command], dtype=np.float64), self._lag)
         self.last_command = (float(v[0, 0]), float(v[0, 1]))
         return self.last_command

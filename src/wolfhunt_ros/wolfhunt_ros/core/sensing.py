@@ -41,11 +41,12 @@ fraction among them:
     f' = f / (1 + s)                                                   (S6)
 
 so that the ``1 + s`` steps a sample's clearance governs take at most ``f`` of it between
-them, as one step takes of an exact pose's. It is a rule, measured rather than proved: a
-run of losses longer than the mean is not covered, nor is noise (a noisy clearance may be
-over-estimated; the robustness page measures both). The hunters read ``pose_delay`` and
-``pose_drop`` from the config, as a team configures its localization's latency, never the
-poses' truth.
+them, as one step takes of an exact pose's. A real-time hunter adds one step to ``s``: the
+world applies its command at the tick after the poses it answers. It is a rule, measured
+rather than proved: a run of losses longer than the mean is not covered, nor is noise (a
+noisy clearance may be over-estimated; the robustness page measures both). The hunters
+read ``pose_delay`` and ``pose_drop`` from the config, as a team configures its
+localization's latency, never the poses' truth.
 
 **Determinism.** The draws come from the run's seed, from a stream of their own
 (:func:`~wolfhunt_ros.core.rng.agent_generator` of ``"sensing"``), in a fixed order at
@@ -87,12 +88,15 @@ def stale_steps(params: SensingParams, control_period: float) -> int:
 
 
 @functools.lru_cache(maxsize=64)
-def guarded_apf(apf: ApfParams, params: SensingParams, control_period: float) -> ApfParams:
+def guarded_apf(apf: ApfParams, params: SensingParams, control_period: float,
+                lag: int = 0) -> ApfParams:
     """The APF parameters the hunters use: ``clearance_step`` divided as eq. S6 says.
 
-    ``apf`` itself under exact poses.
+    ``lag``: control steps a command waits before it is applied, on top of the poses' age
+    (a real-time hunter's command answers the poses of the tick before: 1). ``apf`` itself
+    under exact, timely poses.
     """
-    stale = stale_steps(params, control_period)
+    stale = stale_steps(params, control_period) + lag
     if stale == 0:
         return apf
     return dataclasses.replace(apf, clearance_step=apf.clearance_step / (1 + stale))

@@ -71,7 +71,9 @@ class HunterNode(Node):
                 f"(one of {', '.join(self.scenario.robot_names)})")
         self.robot = robot
         self.lockstep = self.params.lockstep
-        self.brain = HunterBrain(self.scenario, robot, self.scenario.seed)
+        # In real time the world applies a command at the tick after the poses it answers.
+        self.brain = HunterBrain(self.scenario, robot, self.scenario.seed,
+                                 lag=0 if self.lockstep else 1)
         self.drive = drive_of(self.scenario)
         self.guard = InputGuard(self)
         names = self.scenario.robot_names
