@@ -235,6 +235,18 @@ def test_lockstep_fast_evaders_and_per_step_steering_reproduce_the_core(ros_cont
 SENSING = {"pose_noise": 0.05, "yaw_noise": 0.05, "pose_delay": 0.1, "pose_drop": 0.1}
 
 
+def reproduces_the_core(context, tmp_path, scenario, seed, **sections):
+    """Hunt ``scenario`` with ``sections`` set (lockstep graph); it equals the core's run."""
+    data = {**scenario_to_dict(scenario), **sections}
+    config = tmp_path / "scenario.yaml"
+    config.write_text(yaml.safe_dump(data))
+    trace, summary, _ = hunt(context, config, seed, tmp_path)
+    expected = run(load_scenario(config), seed)
+    assert trace == expected.trace
+    assert summary == expected.summary
+    return load_scenario(config), trace
+
+
 @pytest.mark.parametrize(("drive", "strategy"), [("holonomic", "paper"),
                                                  ("diff_drive", "encircle")])
 def test_lockstep_graph_with_noisy_late_and_lost_poses_reproduces_the_core(ros_context,
@@ -243,15 +255,9 @@ def test_lockstep_graph_with_noisy_late_and_lost_poses_reproduces_the_core(ros_c
     # The world publishes what the team sees (eqs. S1-S4); the trace stays the truth's.
     scenario = with_drive(with_hunt_overrides(load_scenario(default_scenario_path()),
                                               strategy, None, None), drive)
-    data = scenario_to_dict(scenario)
-    data["max_iterations"], data["sensing"] = 30, SENSING
-    config = tmp_path / "sensing.yaml"
-    config.write_text(yaml.safe_dump(data))
-    trace, summary, _ = hunt(ros_context, config, 3, tmp_path)
-    expected = run(load_scenario(config), 3)
-    assert trace == expected.trace
-    assert summary == expected.summary
-    ideal = run(dataclasses.replace(load_scenario(config), sensing=type(scenario.sensing)()), 3)
+    seen, trace = reproduces_the_core(ros_context, tmp_path, scenario, 3, max_iterations=30,
+                                      sensing=SENSING)
+    ideal = run(dataclasses.replace(seen, sensing=type(scenario.sensing)()), 3)
     assert trace != ideal.trace  # the hunters saw something else than the truth
 
 
@@ -269,14 +275,9 @@ def test_real_time_graph_with_lost_poses_hunts_on(ros_context, tmp_path):
 @pytest.mark.parametrize("drive", ["holonomic", "diff_drive"])
 def test_a_lockstep_graph_on_mujoco_reproduces_the_core(ros_context, tmp_path, drive):
     # The world's rigid bodies behind the same topics: the hunters see only poses.
-    data = scenario_to_dict(with_drive(load_scenario(default_scenario_path()), drive))
-    data["max_iterations"], data["world"] = 20, {"engine": "mujoco"}
-    config = tmp_path / "mujoco.yaml"
-    config.write_text(yaml.safe_dump(data))
-    trace, summary, _ = hunt(ros_context, config, 6, tmp_path)
-    expected = run(load_scenario(config), 6)
-    assert trace == expected.trace
-    assert summary == expected.summary
+    reproduces_the_core(ros_context, tmp_path,
+                        with_drive(load_scenario(default_scenario_path()), drive), 6,
+                        max_iterations=20, world={"engine": "mujoco"})
 
 
 @pytest.mark.parametrize("mode", ["lockstep", "realtime"])
