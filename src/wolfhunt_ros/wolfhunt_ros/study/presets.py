@@ -160,23 +160,31 @@ def sensitivity_preset() -> list[SetSpec]:
 def robustness_preset() -> list[SetSpec]:
     """The measurement of ``docs/robustness_results.md`` (:mod:`wolfhunt_ros.study.robustness`).
 
-    On each engine, on the paper's scene and on random scenes, with each drive: a sweep per
-    study of :data:`~wolfhunt_ros.study.robustness.SWEEPS`, and a set of the three
+    On each engine and drive: the paper scene's target sets, one per condition of
+    :data:`~wolfhunt_ros.study.robustness.CONDITIONS`; then the grid, on the paper's scene
+    and on random scenes, a sweep per study of
+    :data:`~wolfhunt_ros.study.robustness.SWEEPS`, and on random scenes a set of the three
     imperfections together at :data:`~wolfhunt_ros.study.robustness.TARGET`.
     """
-    scenes: dict[str, dict[str, Any]] = {"paper": {"config": str(default_scenario_path())},
+    paper: dict[str, Any] = {"config": str(default_scenario_path())}
+    scenes: dict[str, dict[str, Any]] = {"paper": paper,
                                          "random": {"robots": robustness.RANDOM_ROBOTS}}
     sets = []
     for engine in ENGINES:
-        for scene, kwargs in scenes.items():
-            for drive in DRIVES:
-                common = {"seeds": robustness.SEEDS, "drive": drive, "engine": engine,
-                          "strategies": robustness.STRATEGIES, **kwargs}
+        for drive in DRIVES:
+            common: dict[str, Any] = {"drive": drive, "engine": engine,
+                                      "strategies": robustness.STRATEGIES}
+            sets += [SetSpec(robustness.target_set(drive, engine, condition), sensing=fields,
+                             seeds=robustness.SEEDS, **common, **paper)
+                     for condition, fields in robustness.CONDITIONS]
+            for scene, kwargs in scenes.items():
+                grid_set = {"seeds": robustness.GRID_SEEDS, **common, **kwargs}
                 sets += [SetSpec(robustness.set_name(scene, drive, engine, study),
-                                 sweep=((field, values),), **common)
+                                 sweep=((field, values),), **grid_set)
                          for study, field, values in robustness.SWEEPS]
-                sets.append(SetSpec(robustness.set_name(scene, drive, engine, "all"),
-                                    sensing=robustness.TARGET, **common))
+                if scene == "random":
+                    sets.append(SetSpec(robustness.set_name(scene, drive, engine, "all"),
+                                        sensing=robustness.TARGET, **grid_set))
     return sets
 
 

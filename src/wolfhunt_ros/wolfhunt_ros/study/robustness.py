@@ -1,15 +1,18 @@
 """The ``robustness`` preset and its page: how the method fares with imperfect poses.
 
-The preset (:func:`~wolfhunt_ros.study.presets.robustness_preset`) sweeps each of the
-``sensing`` section's noise, delay and loss alone (:data:`SWEEPS`, the other two at zero)
-and runs all three together at the targets' values (:data:`TARGET`), on the paper's scene
-and on random scenes, with both drives and both engines (kinematic, MuJoCo), for ``paper``
-and ``encircle`` (:data:`STRATEGIES`). The page (:func:`write_page`,
-``docs/robustness_results.md``) marks each target met or missed: with each of the three
-alone and all together on the paper's scene, at least :data:`TARGET_RATE` of the runs
-captured and no contact; on MuJoCo with exact poses, diff-drive robots on the paper's
-scene capture at least :data:`MUJOCO_RATE` of the runs without a contact, their median
-capture within :data:`MUJOCO_MEDIAN` of the kinematic engine's.
+The preset (:func:`~wolfhunt_ros.study.presets.robustness_preset`) has two parts. The
+*targets*: on the paper's scene, with each drive and engine (kinematic, MuJoCo), a set per
+condition of :data:`CONDITIONS` (exact poses, each imperfection of :data:`TARGET` alone, all
+three together), :data:`SEEDS` seeds each. The *grid*: each of the ``sensing`` section's
+noise, delay and loss swept alone (:data:`SWEEPS`, the other two at zero) on the paper's
+scene and on random scenes, and all three together on random scenes, :data:`GRID_SEEDS`
+seeds (scenes) per point. Both parts run ``paper`` and ``encircle`` (:data:`STRATEGIES`).
+The page (:func:`write_page`, ``docs/robustness_results.md``) marks each target met or
+missed: with each of the three alone and all together on the paper's scene, at least
+:data:`TARGET_RATE` of the runs captured and no contact; on MuJoCo with exact poses,
+diff-drive robots on the paper's scene capture at least :data:`MUJOCO_RATE` of the runs
+without a contact, their median capture within :data:`MUJOCO_MEDIAN` of the kinematic
+engine's.
 """
 
 from __future__ import annotations
@@ -25,7 +28,10 @@ from .report import Figures, _it, _pct, group_table, where
 from .runs import Rows
 
 SEEDS = 200
-"""Seeds (random scenes: scenes) per set and grid point; the targets ask this many."""
+"""Seeds of each target set: the targets ask this many."""
+
+GRID_SEEDS = 20
+"""Seeds (random scenes: scenes) per grid point: enough for the shape of each curve."""
 
 SWEEPS: tuple[tuple[str, str, tuple[float, ...]], ...] = (
     ("noise", "sensing.pose_noise", (0.0, 0.02, 0.05, 0.1, 0.2)),
@@ -37,6 +43,12 @@ SWEEPS: tuple[tuple[str, str, tuple[float, ...]], ...] = (
 TARGET: tuple[tuple[str, float], ...] = (
     ("pose_noise", 0.05), ("pose_delay", 0.1), ("pose_drop", 0.1))
 """The imperfections of the targets, each alone and all together."""
+
+CONDITIONS: tuple[tuple[str, tuple[tuple[str, float], ...]], ...] = (
+    ("exact", ()), *((key.split("_")[1], ((key, value),)) for key, value in TARGET),
+    ("all", TARGET))
+"""The target sets' conditions: a name (``exact``, ``noise``, ``delay``, ``drop``, ``all``)
+and the ``sensing`` fields it sets."""
 
 TARGET_RATE = 0.95
 """The capture rate a target asks for (with no contact)."""
@@ -58,6 +70,11 @@ def set_name(scene: str, drive: str, engine: str, study: str) -> str:
     return "-".join((scene, drive, *(() if engine == KINEMATIC else (engine,)), study))
 
 
+def target_set(drive: str, engine: str, condition: str) -> str:
+    """A target set's name: ``paper-diff_drive-mujoco-target-all``."""
+    return set_name("paper", drive, engine, f"target-{condition}")
+
+
 def _group(summary: dict[str, Any], set_name: str, strategy: str,
            point: dict[str, Any] | None = None) -> dict[str, Any] | None:
     """The group of a set and strategy (at a grid point, for a swept set)."""
@@ -68,32 +85,26 @@ def _group(summary: dict[str, Any], set_name: str, strategy: str,
 
 def _target_rows(summary: dict[str, Any]) -> list[tuple[str, dict[str, Any], bool]]:
     """Each sensing target's group: its condition, the group, and whether it is met."""
-    wanted = dict(TARGET)
     found = []
     for engine in ENGINES:
         for drive in DRIVES:
             for strategy in STRATEGIES:
-                for study, field, _ in SWEEPS:
-                    key = field.split(".")[1]
-                    group = _group(summary, set_name("paper", drive, engine, study), strategy,
-                                   {field: wanted[key]})
+                for condition, fields in CONDITIONS[1:]:
+                    group = _group(summary, target_set(drive, engine, condition), strategy)
                     if group is not None:
-                        found.append((f"{key} {wanted[key]:g}", group))
-                group = _group(summary, set_name("paper", drive, engine, "all"), strategy)
-                if group is not None:
-                    found.append(("all three", group))
+                        found.append((", ".join(f"{key} {value:g}" for key, value in fields)
+                                      if len(fields) == 1 else "all three", group))
     return [(condition, g, g["capture_rate"] >= TARGET_RATE and g["collisions"] == 0)
             for condition, g in found]
 
 
 def mujoco_target(summary: dict[str, Any]) -> list[str]:
     """MuJoCo against the kinematic engine, exact poses, diff-drive robots, paper's scene."""
-    study, field, _ = SWEEPS[0]
-    exact = {field: 0.0}
-    kinematic = _group(summary, set_name("paper", DIFF_DRIVE, KINEMATIC, study), "paper", exact)
-    mujoco = _group(summary, set_name("paper", DIFF_DRIVE, MUJOCO, study), "paper", exact)
+    kinematic = _group(summary, target_set(DIFF_DRIVE, KINEMATIC, "exact"), "paper")
+    mujoco = _group(summary, target_set(DIFF_DRIVE, MUJOCO, "exact"), "paper")
     if kinematic is None or mujoco is None:
-        return ["Not run: it needs the paper scene's diff-drive sets on both engines."]
+        return ["Not run: it needs the paper scene's diff-drive exact-poses target sets on "
+                "both engines."]
     k_median, m_median = (kinematic["capture_iteration_median"],
                           mujoco["capture_iteration_median"])
     close = (k_median is not None and m_median is not None
@@ -108,11 +119,15 @@ def mujoco_target(summary: dict[str, Any]) -> list[str]:
             f"{_it(m_median)} against {_it(k_median)}."]
 
 
-def seeds_run(summary: dict[str, Any]) -> str:
-    """The seeds each set ran, and what the targets ask when that is fewer."""
-    seeds = sorted({spec["seeds"] for spec in summary["sets"]})
+def seeds_run(summary: dict[str, Any], targets: bool) -> str:
+    """The seeds the target sets (or the grid's) ran, and what is asked when that is fewer."""
+    seeds = sorted({spec["seeds"] for spec in summary["sets"]
+                    if ("-target-" in spec["name"]) == targets})
+    if not seeds:
+        return "none run"
     ran = ", ".join(str(n) for n in seeds)
-    return ran if min(seeds) >= SEEDS else f"{ran} (the targets ask {SEEDS}: the verdicts " \
+    asked = SEEDS if targets else GRID_SEEDS
+    return ran if min(seeds) >= asked else f"{ran} (the preset asks {asked}: the numbers " \
         "below are of this smaller run)"
 
 
@@ -121,7 +136,7 @@ def targets(summary: dict[str, Any]) -> list[str]:
     lines = [f"Each imperfection alone and all three together (noise σ 0.05 units, delay "
              f"0.1 s, loss 0.1), paper scene, {SEEDS} seeds: at least "
              f"{100 * TARGET_RATE:.0f}% captured and no contact. Seeds run: "
-             f"{seeds_run(summary)}.", "",
+             f"{seeds_run(summary, targets=True)}.", "",
              "| condition | set | strategy | capture rate (95% CI) | median capture "
              "iteration | contacts | target |", "| --- | --- | --- | --- | --- | --- | --- |"]
     for condition, g, met in _target_rows(summary):
@@ -176,12 +191,15 @@ def write_page(path: Path, summary: dict[str, Any], rows: Rows, figures: Figures
         "The poses the team is given are made imperfect as the `sensing` section says "
         "([method](method.md#imperfect-sensing)): Gaussian noise of σ `pose_noise` on each "
         "coordinate, a delay of `pose_delay` (rounded up to whole control steps of 0.1 s), "
-        "and each pose lost with probability `pose_drop`. Each is swept alone (the others "
-        "0), and all three are run together at the targets' values.", "",
-        f"- **Scenes**: the paper's (`paper.yaml`) and random 20 x 20 scenes with "
-        f"{RANDOM_ROBOTS} robots and 6-12 obstacles; seeds (scenes) per set: "
-        f"{seeds_run(summary)}; "
-        "each on both drives (`holonomic`, `diff_drive`) and both engines (`kinematic`, "
+        "and each pose lost with probability `pose_drop`.", "",
+        f"- **Targets**: on the paper's scene (`paper.yaml`), exact poses, each "
+        f"imperfection alone at the targets' value, and all three together; seeds per set: "
+        f"{seeds_run(summary, targets=True)}.",
+        f"- **Grid**: each imperfection swept alone (the others 0) on the paper's scene and "
+        f"on random 20 x 20 scenes with {RANDOM_ROBOTS} robots and 6-12 obstacles, and all "
+        f"three together on the random scenes; seeds (scenes) per point: "
+        f"{seeds_run(summary, targets=False)}.",
+        "- Each on both drives (`holonomic`, `diff_drive`) and both engines (`kinematic`, "
         "`mujoco`: rigid bodies, [physics](physics.md)); a set's name says which.",
         f"- **Strategies**: {', '.join(f'`{s}`' for s in STRATEGIES)}.",
         "- **Capture rate** with its 95% Wilson interval, **median capture iteration** "
