@@ -1,9 +1,8 @@
 #!/usr/bin/env bash
 # Run a hunt as a ROS 2 node graph of separate processes (world, coordinator, one hunter per
 # robot), on the paper's scenario by default. Sets the workspace up first when needed.
-# Options (see --help): --config FILE, --seed N, --max-iterations N, --out DIR, --realtime,
-# --strategy NAME, --prey random|evasive|teleop, --prey-speed-ratio R, --pose-noise X,
-# --yaw-noise X, --pose-delay S, --pose-drop P, --timeout S, --no-record, --no-plot. The graph runs in the domain ROS_DOMAIN_ID names.
+# Options: see --help (docs/graph.md has them all). The graph runs in the domain
+# ROS_DOMAIN_ID names.
 # Writes summary.json, trace.jsonl and logs/ into the run folder (default: runs/<time>-seed<N>).
 set -euo pipefail
 

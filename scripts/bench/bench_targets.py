@@ -3,10 +3,10 @@
 
 ``python scripts/bench/bench_targets.py DIR`` reads what ``scripts/bench.sh`` wrote into ``DIR``
 (``core.json``, ``engines.json``, ``graph.json``, ``demo.json``, ``worlds.json``,
-``crowd.json``, ``crowd_realtime.json``, ``play/play.json``) and prints one line per
-target: what it asks, what was measured, and ``met``, ``missed`` or ``not judged`` (not
-run, or at sizes below the target's, as in ``bench.sh --quick``). It judges; it asserts
-nothing. Exit 0 whatever the verdicts, 2 if ``DIR`` is missing.
+``crowd.json``, ``crowd_realtime.json``, ``play/play.json``, ``foreign.json``) and
+prints one line per target: what it asks, what was measured, and ``met``, ``missed`` or
+``not judged`` (not run, or at sizes below the target's, as in ``bench.sh --quick``). It
+judges; it asserts nothing. Exit 0 whatever the verdicts, 2 if ``DIR`` is missing.
 """
 
 from __future__ import annotations
@@ -180,9 +180,22 @@ def play(folder: Path) -> Verdict | None:
     return measured, SMALL if data["recorded_sec"] < 20.0 else "met"
 
 
+def foreign(folder: Path) -> Verdict | None:
+    """Issue 29: every foreign publisher, on any watched topic, named within 1 s."""
+    data = _load(folder, "foreign.json")
+    if data is None:
+        return None
+    measured = f"{data['named']} of {data['topics']} named" + (
+        f", the slowest in {1e3 * data['max_sec']:.0f} ms" if data["max_sec"] is not None
+        else "")
+    if data["missed"] or data["max_sec"] > 1.0:
+        return measured, "missed"
+    return measured, SMALL if data["quick"] else "met"
+
+
 TARGETS: list[Callable[[Path], Verdict | None]] = [
     demo, lockstep_floor, lockstep_before, realtime(16), realtime(32), hunts, agent_step,
-    engines, worlds, crowd, crowd_realtime, play]
+    engines, worlds, crowd, crowd_realtime, play, foreign]
 
 
 def main() -> int:

@@ -111,7 +111,19 @@ def test_a_decision_step_waits_for_the_roles_of_its_iteration(clock):
     ready = roles.ready(None)
     assert ready is not None and ready[0] is decision and not ready[1]
     assert roles.ready(None) is None
-    assert roles.roles is own
+    assert roles.choose(lambda candidate: None) == [] and roles.roles is own
+
+
+def test_a_forgery_of_the_same_iteration_does_not_replace_the_roles_the_view_confirms(clock):
+    roles = LockstepRoles(2.0, clock)
+    genuine, forged = pack(1), pack(1, roles=RoleState("b", {"b": Role.LEADER}))
+    roles.on_roles(genuine)
+    roles.on_roles(forged)  # later, and of the same iteration
+    assert roles.choose(lambda c: "not b" if c.roles.leader == "b" else None) == []
+    assert roles.roles is genuine
+    roles.on_roles(pack(2, roles=forged.roles))  # a forgery alone: the last roles stay
+    assert roles.choose(lambda c: "not b" if c.roles.leader == "b" else None) == ["not b"]
+    assert roles.roles is genuine and roles.candidates == []
 
 
 def test_a_hunters_roles_are_its_packs():

@@ -23,6 +23,7 @@ from wolfhunt_ros.core.io import read_jsonl
 from wolfhunt_ros.core.strategy import STRATEGIES
 from wolfhunt_ros.graph.topics import STEP
 from wolfhunt_ros.launch import demo as launcher
+from wolfhunt_ros.launch.report import report_traffic
 from wolfhunt_ros.launch.supervisor import PIDS_FILE, RECORDER
 from wolfhunt_ros.tools.bagfile import bag_counts
 from wolfhunt_ros.tools.bagtrace import trace_from_bag
@@ -245,3 +246,14 @@ def test_a_recorder_gone_mid_hunt_fails_the_run(tmp_path, config):
         output, _ = demo.communicate(timeout=RUN_TIMEOUT_SEC)
     assert demo.returncode == 1, output
     assert "recorder ended before the hunt did" in output
+
+
+def test_the_report_names_each_foreign_publisher_and_what_each_node_rejected(capsys):
+    report_traffic({"foreign_publishers": [{"topic": "/robot_1/cmd_vel", "node": "teleop",
+                                            "namespace": "/lab"}],
+                    "rejected": [{"node": "/robot_2/hunter", "topic": "/wolfhunt/status",
+                                  "count": 1, "last": "state 9 is none of ..."}]})
+    assert capsys.readouterr().out.splitlines() == [
+        "run_demo: foreign publisher on /robot_1/cmd_vel: /lab/teleop (docs/security.md)",
+        "run_demo: /robot_2/hunter rejected 1 message on /wolfhunt/status (the last: state 9 "
+        "is none of ...)"]

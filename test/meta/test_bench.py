@@ -14,6 +14,8 @@ import os
 import subprocess
 from pathlib import Path
 
+import pytest
+
 from ros_testing import reserved_domain_id
 from wolfhunt_ros.core.strategy import STRATEGIES
 
@@ -22,6 +24,7 @@ REPO = Path(__file__).resolve().parents[2]
 TIMEOUT_SEC = 900
 
 
+@pytest.mark.timeout(TIMEOUT_SEC + 60)  # beyond the suite's 300 s: its run has its own bound
 def test_every_benchmark_runs_in_its_quick_mode(tmp_path):
     with reserved_domain_id() as domain_id:
         result = subprocess.run(
@@ -29,12 +32,13 @@ def test_every_benchmark_runs_in_its_quick_mode(tmp_path):
             env={**os.environ, "ROS_DOMAIN_ID": str(domain_id)}, capture_output=True,
             text=True, timeout=TIMEOUT_SEC)
     assert result.returncode == 0, result.stdout + result.stderr
-    for name in ("core", "engines", "graph", "demo", "worlds", "crowd", "crowd_realtime"):
+    for name in ("core", "engines", "graph", "demo", "worlds", "crowd", "crowd_realtime",
+                 "foreign"):
         assert (tmp_path / f"{name}.json").is_file(), name
     assert (tmp_path / "play" / "play.json").is_file()
     assert (tmp_path / "soak" / "soak.json").is_file()
     verdicts = [line for line in result.stdout.splitlines() if line.startswith("  [")]
-    assert len(verdicts) == 12 and not any("not run" in v for v in verdicts), verdicts
+    assert len(verdicts) == 13 and not any("not run" in v for v in verdicts), verdicts
     crowd = json.loads((tmp_path / "crowd.json").read_text())
     # converge 16 and dense 16-32, each on both drives, every strategy with the repulsion
     assert [(g["scenes"].split()[0], g["drive"]) for g in crowd["groups"]] == [

@@ -53,6 +53,7 @@ LAYERS = [
     "world",
     "hunter",
     "coordinator",
+    "trust",
     "trace",
     "summary",
     "engine",

@@ -13,7 +13,7 @@ from nav_msgs.msg import Odometry
 from rclpy.parameter import Parameter
 
 from ros_testing import spin_until
-from wolfhunt_msgs.msg import HunterDecision, RoleArray, RoleAssignment, Step
+from wolfhunt_msgs.msg import HunterDecision, HuntStatus, RoleArray, RoleAssignment, Step
 from wolfhunt_ros.core.config import default_scenario_path, load_scenario, with_hunt_overrides
 from wolfhunt_ros.core.coordinator import Coordinator
 from wolfhunt_ros.graph.convert import odometry_to_msg, roles_to_msg, step_to_msg
@@ -30,6 +30,7 @@ from wolfhunt_ros.graph.validate import (
     decision_problem,
     pose_problem,
     roles_problem,
+    status_problem,
     step_problem,
     twist_problem,
 )
@@ -68,6 +69,26 @@ def test_a_step_of_other_robots_is_rejected():
         step_to_msg(3, 0, False, None, [True], 0.1), PAPER)
     assert step_problem(step_to_msg(3, 0, False, ["robot_1"], [True, False], 0.1), PAPER) \
         == "hunted has 2 entries for the 1 prey of this scenario"
+
+
+def test_a_step_whose_iteration_or_decision_is_not_its_steps_is_rejected():
+    # 10 steps per iteration: step 23 is iteration 2's, and not a decision.
+    assert step_problem(step_to_msg(23, 3, False, ["robot_1"], [True], 0.1), PAPER) == \
+        "iteration 3 is not step 23's (23 // 10 steps per iteration = 2)"
+    assert step_problem(step_to_msg(23, 2, True, ["robot_1"], [True], 0.1), PAPER) == \
+        ("decision is true at step 23: only the first step of an iteration (a multiple of "
+         "10) is a decision")
+    assert step_problem(step_to_msg(20, 2, True, ["robot_1"], [True], 0.1), PAPER) is None
+
+
+def test_a_status_of_an_unknown_state_or_non_finite_prey_is_rejected():
+    status = HuntStatus(state=7, prey_capture_iteration=[-1], prey_positions=[PointMsg()])
+    assert status_problem(status, PAPER) == ("state 7 is none of 0 (running), 1 (captured), "
+                                             "2 (iteration limit), 3 (aborted)")
+    status.state = HuntStatus.CAPTURED
+    assert status_problem(status, PAPER) is None
+    status.prey_positions[0].y = math.nan
+    assert status_problem(status, PAPER) == "prey_positions[0] (0.0, nan) is not finite"
 
 
 def test_bad_decisions_and_commands_are_named():

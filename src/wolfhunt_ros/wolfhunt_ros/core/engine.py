@@ -119,11 +119,12 @@ class Hunt:
         if world.step % self.scenario.steps_per_iteration == 0:
             world.end_iteration(random_prey=not self.teleop)
 
-    def summary(self, complete: bool = True,
-                outages: Sequence[dict[str, Any]] = ()) -> Summary:
+    def summary(self, complete: bool = True, outages: Sequence[dict[str, Any]] = (),
+                foreign_publishers: Sequence[dict[str, str]] = (),
+                rejected: Sequence[dict[str, Any]] = ()) -> Summary:
         """The run's summary (:func:`~wolfhunt_ros.core.summary.summarize`) as it stands."""
         return summarize(self.world, self.seed, self.capture or self.world.capture(),
-                         complete, outages)
+                         complete, outages, foreign_publishers, rejected)
 
 
 def run(scenario: Scenario, seed: int | None = None) -> RunResult:

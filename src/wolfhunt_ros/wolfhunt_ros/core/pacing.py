@@ -170,19 +170,46 @@ class LockstepRoles:
     A decision step is decided under the roles of its iteration (the hunter's own, from
     :class:`OwnRoles`); if they have not come within ``roles_timeout`` seconds of the step
     being complete, under the last roles the hunter has (or none: it holds its position).
+    Every assignment of the newest iteration is kept, up to :data:`MAX_CANDIDATES`, so
+    that :meth:`choose` can take the first that the hunter's own view confirms (another
+    node's forgery does not replace the coordinator's).
     """
+
+    MAX_CANDIDATES = 8
 
     def __init__(self, roles_timeout: float, clock: Clock) -> None:
         self.roles_timeout = roles_timeout
         self.roles: PackRoles | None = None
+        """The roles last chosen."""
         self.iteration = -1
+        """The newest iteration of which an assignment came."""
+        self.candidates: list[PackRoles] = []
         self._clock = clock
         self._waiting: tuple[StepInput, float] | None = None
 
     def on_roles(self, roles: PackRoles) -> None:
-        """The hunter's roles of an iteration."""
-        if roles.iteration >= self.iteration:
-            self.roles, self.iteration = roles, roles.iteration
+        """The hunter's roles of an iteration (those of an older one are ignored)."""
+        if roles.iteration > self.iteration:
+            self.candidates, self.iteration = [roles], roles.iteration
+        elif roles.iteration == self.iteration \
+                and len(self.candidates) < self.MAX_CANDIDATES:
+            self.candidates.append(roles)
+
+    def choose(self, refuse: Callable[[PackRoles], str | None]) -> list[str]:
+        """Make :attr:`roles` the first candidate that ``refuse`` has no problem with.
+
+        The candidates are used up; without one, :attr:`roles` stays the last chosen.
+        Return the problems of those refused.
+        """
+        problems = []
+        for candidate in self.candidates:
+            problem = refuse(candidate)
+            if problem is None:
+                self.roles = candidate
+                break
+            problems.append(problem)
+        self.candidates = []
+        return problems
 
     def ready(self, step: StepInput | None) -> tuple[StepInput, bool] | None:
         """The step to decide now, if any, and whether its roles came too late.

@@ -335,6 +335,29 @@ class TargetSpec:
         return self.starts[0]
 
 
+FOREIGN_POLICIES = ("warn", "abort")
+"""What the node graph does on a foreign publisher (``graph.foreign_publishers``)."""
+
+
+@dataclass(frozen=True)
+class GraphParams:
+    """How the node graph treats traffic its design does not expect (``docs/security.md``).
+
+    The headless simulator has no graph and ignores the section.
+    """
+
+    foreign_publishers: str = param(
+        "warn",
+        choices=FOREIGN_POLICIES,
+        description="what the world and the coordinator do when a node the design does not "
+        "have there publishes on a robot's cmd_vel, decision, pose or odom, a prey's pose "
+        "or odom, the roles, the status, the step or /clock: warn (log it and name it in the "
+        "summary's foreign_publishers) or abort (also end the run, exit code 1)",
+        why="every control message is checked against the node's own view, so an intruder "
+        "is named without stopping a hunt that a mistake (a stale teleop, a bag) may cause",
+    )
+
+
 @dataclass(frozen=True)
 class Scenario:
     """A complete, validated hunt: the scene and every parameter."""
@@ -353,6 +376,7 @@ class Scenario:
     prey: PreyParams = field(default_factory=PreyParams)
     sensing: SensingParams = field(default_factory=SensingParams)
     world: EngineParams = field(default_factory=EngineParams)
+    graph: GraphParams = field(default_factory=GraphParams)
     strategy: str = DEFAULT_STRATEGY
 
     # Computed once (the hot loops read them at every step); a frozen dataclass keeps
@@ -382,6 +406,7 @@ PARAM_SECTIONS: dict[str, type] = {
     "prey": PreyParams,
     "sensing": SensingParams,
     "world": EngineParams,
+    "graph": GraphParams,
 }
 
 

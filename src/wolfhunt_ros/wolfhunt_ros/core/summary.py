@@ -2,7 +2,8 @@
 
 The summary has the capture (``captured``, ``capture_iteration``, ``capture_position``,
 ``encircling``), the ``iterations``, the world's safety and effort metrics, the ``seed``,
-whether the run is ``complete`` and the node graph's ``outages``. With several prey it also
+whether the run is ``complete``, and the node graph's ``outages``, ``foreign_publishers``
+and ``rejected`` messages (empty in a headless run). With several prey it also
 has ``prey``, one ``{captured, capture_iteration, capture_position, encircling}`` per prey;
 its top-level ``captured`` means every prey was caught, and ``capture_iteration``,
 ``capture_position`` and ``encircling`` describe the last capture. With one prey it is as
@@ -46,6 +47,12 @@ class Summary(TypedDict):
     outages: list[dict[str, Any]]
     saturated_commands: dict[str, int]
     """Per robot, the commands beyond its speed or turn-rate limit, saturated by the world."""
+    foreign_publishers: list[dict[str, str]]
+    """The publishers the node graph's design does not expect: ``topic``, ``node``,
+    ``namespace`` each (``wolfhunt_ros.graph.watch``)."""
+    rejected: list[dict[str, Any]]
+    """The messages the graph's nodes rejected: ``node``, ``topic``, ``count`` and the
+    ``last`` problem, per node and topic."""
     prey: NotRequired[list[PreySummary]]
     """With several prey only: each one's capture."""
 
@@ -59,12 +66,15 @@ class RunResult:
 
 
 def summarize(world: World, seed: int, capture: CaptureResult, complete: bool = True,
-              outages: Sequence[dict[str, Any]] = ()) -> Summary:
+              outages: Sequence[dict[str, Any]] = (),
+              foreign_publishers: Sequence[dict[str, str]] = (),
+              rejected: Sequence[dict[str, Any]] = ()) -> Summary:
     """The run's summary, in the format of ``wolfhunt-sim --summary``.
 
     ``complete`` is false for a run that was stopped before capture or its iteration
     limit; its other fields then describe the run up to where it stopped. ``outages``
-    are the node graph's record of the nodes it missed (a headless run has none). With
+    are the node graph's record of the nodes it missed, ``foreign_publishers`` and
+    ``rejected`` its record of other nodes' traffic (a headless run has none). With
     several prey, the capture fields come from the world's record of each prey
     (``capture`` is not used): see the module's documentation.
     """
@@ -87,6 +97,8 @@ def summarize(world: World, seed: int, capture: CaptureResult, complete: bool = 
         "complete": complete,
         "outages": [dict(o) for o in outages],
         "saturated_commands": dict(zip(world.names, world.saturated, strict=True)),
+        "foreign_publishers": [dict(f) for f in foreign_publishers],
+        "rejected": [dict(r) for r in rejected],
     }
     if len(world.targets) > 1:
         prey: list[PreySummary] = [

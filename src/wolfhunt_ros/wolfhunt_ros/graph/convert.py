@@ -38,6 +38,7 @@ from wolfhunt_msgs.msg import HunterDecision, HuntStatus, RoleArray, RoleAssignm
 
 from ..core.drive import TwistFields
 from ..core.packs import PackRoles, Packs, Reported
+from ..core.trust import EndClaim
 from ..core.types import Array, Point, Ring, Slot
 from ..core.world import CaptureResult, World
 from ..core.wsa import Behaviour, Decision, Role, RoleState, behaviour_of, fitness
@@ -226,15 +227,18 @@ def decision_from_msg(msg: HunterDecision) -> Reported:
 
 
 def status_to_msg(world: World, capture: CaptureResult | None, packs: Packs | None,
-                  finished: bool, control_period: float) -> HuntStatus:
-    """The hunt's status: running, captured or at its limit, and each prey's capture.
+                  finished: bool, control_period: float, aborted: bool = False) -> HuntStatus:
+    """The hunt's status: running, captured, at its limit or aborted, and each prey's capture.
 
     ``capture`` is the first hunted pack's at the last decision, ``packs`` its packs;
-    ``finished`` whether the hunt is over. The top-level capture fields describe the last
-    capture, once every prey is caught (with one prey: the capture).
+    ``finished`` whether the hunt is over, ``aborted`` whether it was stopped. The
+    top-level capture fields describe the last capture, once every prey is caught (with
+    one prey: the capture).
     """
     captured = all(caught is not None for caught in world.caught)
-    if captured:
+    if aborted:
+        state = HuntStatus.ABORTED
+    elif captured:
         state = HuntStatus.CAPTURED
     elif finished:
         state = HuntStatus.ITERATION_LIMIT
@@ -251,6 +255,25 @@ def status_to_msg(world: World, capture: CaptureResult | None, packs: Packs | No
         best_cost=world.best_cost(),
         prey_capture_iteration=[-1 if c is None else c for c in world.caught],
         prey_positions=[point_to_msg(t) for t in world.targets])
+
+
+#: The end states of a status, by the name of :class:`~wolfhunt_ros.core.trust.EndClaim`.
+END_STATES = {HuntStatus.CAPTURED: "captured", HuntStatus.ITERATION_LIMIT: "iteration_limit",
+              HuntStatus.ABORTED: "aborted"}
+
+
+def end_claim_from_msg(status: HuntStatus) -> EndClaim | None:
+    """What a status claims of the hunt's end (``None``: it runs on).
+
+    The prey it says caught, in the order of their capture (the last caught last).
+    """
+    state = END_STATES.get(status.state)
+    if state is None:
+        return None
+    caught = sorted((iteration, k) for k, iteration in enumerate(status.prey_capture_iteration)
+                    if iteration >= 0)
+    return EndClaim(state, status.iteration, tuple(
+        (status.prey_positions[k].x, status.prey_positions[k].y) for _, k in caught))
 
 
 def hunted_from_msg(status: HuntStatus) -> list[bool]:

@@ -6,6 +6,8 @@ Their parameters are :mod:`~wolfhunt_ros.graph.params`'.
 from __future__ import annotations
 
 import importlib
+import json
+import math
 import signal
 import sys
 import time
@@ -25,6 +27,7 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 from rclpy.serialization import deserialize_message
 from rclpy.topic_endpoint_info import TopicEndpointInfo
 from rclpy.validate_topic_name import validate_topic_name
+from std_msgs.msg import String
 
 from ..core.config import ConfigError
 from ..core.prey import prey_name
@@ -36,6 +39,7 @@ from .topics import (
     COMMANDS,
     DECISIONS,
     LATCHED,
+    REJECTIONS,
     ROBOT_POSE,
     SENSOR,
     STREAM,
@@ -46,6 +50,9 @@ from .validate import pose_problem
 
 #: Longest wait of a finishing node for its last messages to be acknowledged.
 FLUSH_SEC = 2.0
+
+#: Shortest time between two reports of a node's rejections (:class:`InputGuard`).
+REPORT_PERIOD = 0.5
 
 #: The executor a node process spins (:func:`run_node`). rclpy's EventsExecutor dispatches
 #: from C++ instead of rebuilding a wait set in Python at every ``spin_once``, so a
@@ -66,6 +73,25 @@ def qos_profile(spec: QosSpec, prey_count: int = 1) -> QoSProfile:
 def topic_qos(topic: GraphTopic, prey_count: int = 1) -> QoSProfile:
     """The profile a graph topic is published and subscribed with, in a hunt of that many prey."""
     return qos_profile(topic.qos, prey_count)
+
+
+#: The least history a node's subscription of commands, roles or status keeps
+#: (:func:`reader_qos`): as deep as the streams'.
+READER_DEPTH = 100
+
+
+def reader_qos(topic: GraphTopic, prey_count: int = 1) -> QoSProfile:
+    """The profile a node subscribes to a graph topic with: its own, >= READER_DEPTH deep.
+
+    A reader's keep-last history is shared by every writer of the topic: at the depth of
+    a latched topic (1) or of the commands (10), messages from any other node that come
+    before the node has taken the world's, the coordinator's or the hunter's would push it
+    out. The deeper queue keeps it through a burst (a flood faster than the node takes
+    its messages still can); a late joiner still gets only the newest of each publisher.
+    """
+    profile = topic_qos(topic, prey_count)
+    profile.depth = max(profile.depth, READER_DEPTH)
+    return profile
 
 
 #: The profiles of :mod:`.topics`, for endpoints that are not of a declared graph topic.
@@ -117,22 +143,47 @@ def adapted_qos(infos: Sequence[TopicEndpointInfo], depth: int) -> QoSProfile:
 
 
 class InputGuard:
-    """Counts the messages a node rejects, and warns of them (throttled)."""
+    """Counts the messages a node rejects, warns of them (throttled), and reports them.
+
+    The report, the node's counts and last problem per topic, goes out on
+    ``/wolfhunt/rejections`` (JSON in a ``std_msgs/String``, latched) at most every
+    :data:`REPORT_PERIOD` seconds, for the world's summary.
+    """
 
     def __init__(self, node: Node, throttle_sec: float = 5.0) -> None:
         self.node = node
         self.throttle_sec = throttle_sec
         self.rejected: Counter[str] = Counter()
+        self.last: dict[str, str] = {}
+        self._report_pub = node.create_publisher(String, REJECTIONS.name,
+                                                 qos_profile(REJECTIONS.qos))
+        self._sent_at = -math.inf
+        self._unsent = False
+        node.create_timer(REPORT_PERIOD, self._send)
 
     def accepts(self, topic: str, problem: str | None) -> bool:
         """Tell whether a message on ``topic`` with ``problem`` (or ``None``) may be used."""
         if problem is None:
             return True
         self.rejected[topic] += 1
+        self.last[topic] = problem
         self.node.get_logger().warn(
             f"rejected a message on {topic}: {problem} ({self.rejected[topic]} so far)",
             throttle_duration_sec=self.throttle_sec)
+        self._unsent = True
+        if time.monotonic() - self._sent_at >= REPORT_PERIOD:
+            self._send()
         return False
+
+    def report(self) -> dict[str, Any]:
+        """What the node rejected: its full name, the count and last problem per topic."""
+        return {"node": self.node.get_fully_qualified_name(),
+                "rejected": dict(self.rejected), "last": dict(self.last)}
+
+    def _send(self) -> None:
+        if self._unsent:
+            self._report_pub.publish(String(data=json.dumps(self.report())))
+            self._sent_at, self._unsent = time.monotonic(), False
 
 
 class StopSignal:

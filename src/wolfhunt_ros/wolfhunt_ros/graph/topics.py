@@ -136,8 +136,9 @@ TARGET_CMD_VEL = GraphTopic(
     "world (`prey:=teleop`)")
 STATUS = GraphTopic(
     "/wolfhunt/status", "wolfhunt_msgs/msg/HuntStatus", LATCHED, "world",
-    "hunters and coordinator (they end their run when it says the hunt is over; in real "
-    "time the coordinator also takes the prey still hunted from it), users",
+    "hunters and coordinator (they end their run when it says the hunt is over and their "
+    "own poses confirm it, or the world falls silent after it; in real time the "
+    "coordinator also takes the prey still hunted from it), users",
     qos_note="latched")
 MARKERS = GraphTopic(
     "/wolfhunt/markers", "visualization_msgs/msg/MarkerArray", STREAM, _WORLD,
@@ -148,13 +149,20 @@ SCENARIO = GraphTopic(
 RECORDER_READY = GraphTopic(
     "/wolfhunt/recorder/ready", "std_msgs/msg/String", LATCHED, "recorder (its bag folder)",
     "world (`wait_for_recorder:=<bag folder>`)", qos_note="latched")
+REJECTIONS = GraphTopic(
+    "/wolfhunt/rejections", "std_msgs/msg/String", LATCHED,
+    "every node that rejects a message (at most twice a second)",
+    "world (the summary's `rejected`)",
+    type_note="JSON: `node` (its full name), `rejected` (per topic, the messages rejected "
+              "so far), `last` (per topic, the last problem)",
+    qos_note="latched")
 CLOCK = GraphTopic(
     "/clock", "rosgraph_msgs/msg/Clock", SENSOR, "world", "(nodes with `use_sim_time`)")
 
 #: Every topic of the graph, in the README's order.
 GRAPH_TOPICS = (ROBOT_POSE, PREY_POSE, ROBOT_ODOM, PREY_ODOM, STEP, ROBOT_CMD_VEL,
                 ROBOT_DECISION, ROLES, TARGET_CMD_VEL, STATUS, MARKERS, SCENARIO,
-                RECORDER_READY, CLOCK)
+                RECORDER_READY, REJECTIONS, CLOCK)
 
 
 def graph_topics(robots: tuple[str, ...] | list[str], prey_count: int) -> list[str]:

@@ -100,13 +100,21 @@ def pose_problem(name: str, point: Point, scenario: Scenario,
 def step_problem(msg: Step, scenario: Scenario) -> str | None:
     """A lockstep barrier: its active robots are robots of this scenario, each named once.
 
-    It says of every prey of the scenario whether it is hunted. A real-time step
-    (``lockstep`` false) is refused: only lockstep nodes read the steps, and every node of
-    a graph must run in the world's mode.
+    Its iteration and decision flag are its step's (``step // steps_per_iteration``, the
+    first step of each iteration a decision). It says of every prey of the scenario whether
+    it is hunted. A real-time step (``lockstep`` false) is refused: only lockstep nodes read
+    the steps, and every node of a graph must run in the world's mode.
     """
     if not msg.lockstep:
         return ("a real-time step (lockstep is false): the world runs in real time, this "
                 "node in lockstep; every node of a graph must use the same mode")
+    per_iteration = scenario.steps_per_iteration
+    if msg.iteration != msg.step // per_iteration:
+        return (f"iteration {msg.iteration} is not step {msg.step}'s ({msg.step} // "
+                f"{per_iteration} steps per iteration = {msg.step // per_iteration})")
+    if msg.decision != (msg.step % per_iteration == 0):
+        return (f"decision is {str(msg.decision).lower()} at step {msg.step}: only the first "
+                f"step of an iteration (a multiple of {per_iteration}) is a decision")
     unknown = [name for name in msg.active if name not in scenario.robot_names]
     if unknown:
         return f"active robots {unknown} are not robots of this scenario"
@@ -124,10 +132,17 @@ def _count_problem(name: str, count: int, scenario: Scenario) -> str | None:
 
 
 def status_problem(msg: HuntStatus, scenario: Scenario) -> str | None:
-    """A hunt status: one entry per prey of the scenario in each per-prey array."""
-    return (_count_problem("prey_capture_iteration", len(msg.prey_capture_iteration),
-                           scenario)
-            or _count_problem("prey_positions", len(msg.prey_positions), scenario))
+    """A hunt status: a known state, one finite entry per prey in each per-prey array."""
+    if msg.state > HuntStatus.ABORTED:
+        return f"state {msg.state} is none of 0 (running), 1 (captured), 2 (iteration " \
+            "limit), 3 (aborted)"
+    problem = (_count_problem("prey_capture_iteration", len(msg.prey_capture_iteration),
+                              scenario)
+               or _count_problem("prey_positions", len(msg.prey_positions), scenario))
+    if problem:
+        return problem
+    return next((p for k, point in enumerate(msg.prey_positions)
+                 if (p := _point_problem(f"prey_positions[{k}]", point.x, point.y))), None)
 
 
 def roles_problem(msg: RoleArray, scenario: Scenario) -> str | None:

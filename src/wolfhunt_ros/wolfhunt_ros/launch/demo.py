@@ -22,20 +22,17 @@ that cannot serve on its port included).
 from __future__ import annotations
 
 import argparse
-import json
+import dataclasses
 import os
-import re
 import resource
 import signal
 import sys
 import textwrap
 import time
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
 from datetime import UTC, datetime
 from pathlib import Path
 from types import FrameType
-from typing import Any
 
 import yaml
 
@@ -47,8 +44,6 @@ from ..cli import (
     add_engine_option,
     add_hunt_options,
     add_sensing_options,
-    counted,
-    result_line,
     sensing_overrides,
     strategies_help,
 )
@@ -59,15 +54,12 @@ from ..core.config import (
     load_with_overrides,
     scenario_to_dict,
 )
-from ..core.io import read_jsonl
-from ..core.scenario import Scenario
-from ..core.summary import Summary
+from ..core.scenario import FOREIGN_POLICIES, GraphParams, Scenario
 from ..graph.topics import TARGET_CMD_VEL, brain_params, graph_topics, hunter_remaps
-from ..tools.bagfile import BagError, counts_in, opened_bag
-from ..tools.bagtrace import trace_in
 from ..tools.view import SERVING
 from .picture import Picture
 from .processes import POLL_SEC, may_fork
+from .report import RunTimes, report_bag, report_hunt, report_outages
 from .supervisor import (
     DEFAULT_ON_NODE_EXIT,
     ON_NODE_EXIT,
@@ -135,6 +127,11 @@ def _parser() -> argparse.ArgumentParser:
                         "geometry_msgs/Pose) and obeys /<robot>/cmd_vel "
                         "(geometry_msgs/Twist); they run until SIGINT, SIGTERM or "
                         "--timeout")
+    parser.add_argument("--foreign-publishers", choices=FOREIGN_POLICIES,
+                        help="when a node the design does not have there publishes on a "
+                        "graph topic (a robot's cmd_vel or pose, the roles, the status, the "
+                        "step): warn, or abort the run with exit code 1 (overrides the "
+                        "config's graph.foreign_publishers, default warn)")
     parser.add_argument("--on-node-exit", choices=ON_NODE_EXIT, default=DEFAULT_ON_NODE_EXIT,
                         help="when a hunter or the coordinator ends before the hunt: stop "
                         "the run, continue without it, or respawn it (at most "
@@ -195,11 +192,11 @@ def _run(args: argparse.Namespace, scenario: Scenario, out: Path, supervisor: Su
     print(f"run_demo: {len(supervisor.procs)} processes, {elapsed:.1f} s wall, {cpu:.1f} s CPU "
           f"({100 * cpu / max(elapsed, 1e-9):.0f}% of one core)")
     if args.no_world:
-        _report_outages([], policy)
-        if not args.no_record and not _report_bag(out / "bag", None):
+        report_outages([], policy)
+        if not args.no_record and not report_bag(out / "bag", None):
             outcome = EXIT_INCOMPLETE
     else:
-        outcome = _report_hunt(args, out, policy, picture, clock, outcome)
+        outcome = report_hunt(args, out, policy, picture, clock, outcome)
     print(f"run_demo: results in {out}")
     return outcome
 
@@ -218,51 +215,6 @@ def _banner(args: argparse.Namespace, scenario: Scenario, out: Path, domain: str
             + (f"{count} prey, " if count > 1 else "") + f"seed {scenario.seed}, strategy "
             f"{scenario.strategy}, prey {prey}, {'realtime' if args.realtime else 'lockstep'}, "
             f"ROS_DOMAIN_ID={domain}, run folder {out}")
-
-
-@dataclass
-class RunTimes:
-    """When a run started (monotonic and epoch seconds) and when its processes stopped."""
-
-    started: float = field(default_factory=time.monotonic)
-    epoch: float = field(default_factory=time.time)
-    stopped: float = 0.0
-
-
-def _report_hunt(args: argparse.Namespace, out: Path, policy: ExitPolicy,
-                 picture: Picture | None, clock: RunTimes, outcome: int) -> int:
-    """Report a hunt of our world: its result, outages, bag, picture and timing.
-
-    Return the outcome, made :data:`EXIT_INCOMPLETE` when the summary is missing or
-    incomplete or the bag does not hold the run.
-    """
-    summary_path = out / "summary.json"
-    if summary_path.is_file():
-        summary: Summary = json.loads(summary_path.read_text(encoding="utf-8"))
-        if not summary.get("complete", False):
-            outcome = EXIT_INCOMPLETE
-            print("run_demo: the run was stopped early: summary.json is marked incomplete")
-        print(f"run_demo: {result_line(summary)}")
-        _report_outages(summary["outages"], policy)
-    else:
-        outcome = EXIT_INCOMPLETE
-        print(f"run_demo: no summary was written; see {out / 'logs'}", file=sys.stderr)
-    trace_path = out / "trace.jsonl"
-    # A completed lockstep run's bag must rebuild its trace: else messages were lost.
-    whole = trace_path if outcome == 0 and not args.realtime else None
-    if not args.no_record and not _report_bag(out / "bag", whole):
-        outcome = EXIT_INCOMPLETE
-    checked = time.monotonic()
-    if picture is not None and trace_path.is_file():
-        picture.finish()
-    done = time.monotonic()
-    hunt = _hunt_times(out / "logs" / "world.log", clock.epoch)
-    if hunt is not None:
-        stop = clock.stopped - clock.started - hunt[1]
-        print(f"run_demo: timing: start {hunt[0]:.2f} s, hunt {hunt[1] - hunt[0]:.2f} s, "
-              f"stop {stop:.2f} s, bag check {checked - clock.stopped:.2f} s, "
-              f"picture {done - checked:.2f} s; total {done - clock.started:.2f} s")
-    return outcome
 
 
 def _settings(args: argparse.Namespace) -> tuple[Scenario, Path]:
@@ -287,6 +239,8 @@ def _settings(args: argparse.Namespace) -> tuple[Scenario, Path]:
         config, seed=args.seed, max_iterations=args.max_iterations, strategy=args.strategy,
         motion=None if args.prey == TELEOP else args.prey, speed_ratio=args.prey_speed_ratio,
         sensing=sensing_overrides(args), engine=args.engine)
+    if args.foreign_publishers is not None:
+        scenario = dataclasses.replace(scenario, graph=GraphParams(args.foreign_publishers))
     if args.prey == TELEOP and len(scenario.target.starts) > 1:
         raise ConfigError("--prey", f"{TELEOP} drives one prey, and the config has "
                           f"{len(scenario.target.starts)}", ", ".join(PREY_MOTIONS))
@@ -376,23 +330,6 @@ def _supervise(supervisor: Supervisor, args: argparse.Namespace, scenario: Scena
     return outcome, killed
 
 
-def _report_outages(outages: list[dict[str, Any]], policy: ExitPolicy) -> None:
-    """The nodes that ended before the hunt, and the iterations the hunt went without them."""
-    for event in policy.exits:
-        back = (f"respawned after {event.respawned_after_sec:.1f} s"
-                if event.respawned_after_sec is not None else "not restarted")
-        print(f"run_demo: {event.label}: ended after {event.after_sec:.1f} s "
-              f"({event.describe()}), {back}")
-    for outage in outages:
-        if outage["to_iteration"] is None:
-            print(f"run_demo: {outage['node']} missed the hunt from iteration "
-                  f"{outage['from_iteration']} to its end ({outage['iterations']} iterations)")
-        else:
-            print(f"run_demo: {outage['node']} missed iterations {outage['from_iteration']}-"
-                  f"{outage['to_iteration'] - 1} ({outage['iterations']}), then took part "
-                  "again")
-
-
 def write_scenario(path: Path, scenario: Scenario) -> None:
     """Write the run's effective scenario (overrides applied), for its nodes, replots, reruns."""
     text = yaml.safe_dump(scenario_to_dict(scenario), sort_keys=False)
@@ -451,48 +388,6 @@ def _start_graph(supervisor: Supervisor, args: argparse.Namespace, scenario: Sce
     for robot in scenario.robot_names:
         supervisor.start(robot, "wolfhunt_ros.nodes.hunter",
                          [*brains, "-r", f"__ns:=/{robot}", *remaps])
-
-
-def _report_bag(path: Path, trace_path: Path | None) -> bool:
-    """Say whether the run's bag is complete and what it holds; tell whether it is.
-
-    With ``trace_path``, the bag must also rebuild that trace exactly.
-    """
-    try:
-        with opened_bag(path) as reader:  # opening a bag takes long: once for both
-            counts = counts_in(reader)
-            if trace_path is not None and trace_in(reader) != read_jsonl(trace_path):
-                raise BagError(f"{path} does not hold the whole run: the trace it rebuilds "
-                               f"differs from {trace_path.name} (messages were lost)")
-    except BagError as exc:
-        print(f"run_demo: bag: {exc}", file=sys.stderr)
-        return False
-    print(f"run_demo: bag: {counted(sum(counts.values()), 'message')} on "
-          f"{counted(len(counts), 'topic')} in {path}"
-          + (", the whole run" if trace_path is not None else ""))
-    return True
-
-
-#: A ROS log line's wall-clock stamp and text: ``[INFO] [1797371906.37] [world]: ...``.
-LOG_LINE = re.compile(r"^\[\w+\] \[(\d+\.\d+)\] \[[^\]]*\]: (.*)$")
-
-
-def _hunt_times(world_log: Path, started_epoch: float) -> tuple[float, float] | None:
-    """When the world's hunt started and ended, in seconds after ``started_epoch``."""
-    times: dict[str, float] = {}
-    try:
-        lines = world_log.read_text(encoding="utf-8", errors="replace").splitlines()
-    except OSError:
-        return None
-    for line in lines:
-        match = LOG_LINE.match(line)
-        if match is not None:
-            for event in ("hunt started", "hunt over"):
-                if match.group(2).startswith(event):
-                    times.setdefault(event, float(match.group(1)) - started_epoch)
-    if len(times) < 2:
-        return None
-    return times["hunt started"], times["hunt over"]
 
 
 if __name__ == "__main__":

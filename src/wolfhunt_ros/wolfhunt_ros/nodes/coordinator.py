@@ -16,7 +16,16 @@ and each robot's slot (its virtual target).
   has every pose stamped with that step, it assigns the roles of the step's active robots
   to the step's hunted prey.
 
-It ends its run when the world's ``/wolfhunt/status`` says the hunt is over.
+It ends its run when the world's ``/wolfhunt/status`` says the hunt is over and its own
+poses confirm it (lockstep), or when the world falls silent after saying so, as a hunter
+does (:class:`~wolfhunt_ros.core.trust.EndClaims`); in real time it takes a prey for caught
+only when its poses show the capture with half the fitness tolerance to spare
+(:func:`~wolfhunt_ros.core.trust.capture_seen`).
+
+It watches who publishes on the graph's topics as the world does
+(:mod:`~wolfhunt_ros.graph.watch`; the poses' topics only where they are the graph's own):
+each publisher the design does not have there is logged, and under
+``graph.foreign_publishers: abort`` it ends its run with exit code 1.
 """
 
 from __future__ import annotations
@@ -34,13 +43,15 @@ from wolfhunt_msgs.msg import HuntStatus, RoleArray, Step
 from ..core.coordinator import Coordinator
 from ..core.pacing import StepInbox, fresh
 from ..core.prey import prey_name
+from ..core.trust import EndClaims, capture_seen, fitness_tolerance
 from ..core.types import Array, Point
 from ..core.wsa import convergence_distance
-from ..graph.convert import hunted_from_msg, roles_to_msg
+from ..graph.convert import end_claim_from_msg, hunted_from_msg, roles_to_msg
 from ..graph.params import BrainParams, NodeParameters
-from ..graph.support import InputGuard, run_node, subscribe_poses, topic_qos
-from ..graph.topics import ROLES, STATUS, STEP
+from ..graph.support import InputGuard, reader_qos, run_node, subscribe_poses, topic_qos
+from ..graph.topics import PREY_ODOM, PREY_POSE, ROBOT_ODOM, ROBOT_POSE, ROLES, STATUS, STEP
 from ..graph.validate import status_problem, step_problem
+from ..graph.watch import Foreign, Traffic, expected_publishers
 
 
 class CoordinatorNode(Node):
@@ -49,11 +60,21 @@ class CoordinatorNode(Node):
     def __init__(self, **kwargs: Any) -> None:
         super().__init__("coordinator", **kwargs)
         self.finished = False
+        self.exit_code = 0
         self._params = NodeParameters(self, BrainParams)
         self.scenario = self.params.scenario()
         self.lockstep = self.params.lockstep
         self.coordinator = Coordinator(self.scenario)
         self.guard = InputGuard(self)
+        ours = (self.params.robot_pose_topic in (ROBOT_POSE.name, ROBOT_ODOM.name)
+                and self.params.target_pose_topic in (PREY_POSE.name, PREY_ODOM.name))
+        self.traffic = Traffic(self, self.guard, expected_publishers(self.scenario, ours),
+                               self._on_foreign)
+        # Real time: a prey is caught when the capture holds with this much to spare.
+        self.margin = 0.5 * fitness_tolerance(self.scenario, self.lockstep)
+        self.claims = EndClaims(self.scenario, self.params.pose_timeout, self.lockstep)
+        self.pose_at: float | None = None  # when the last pose came (of anyone)
+        self.view: tuple[int, Array, Sequence[Point]] | None = None  # lockstep: the last
         self.d_conv = convergence_distance(self.scenario.workspace,
                                            self.scenario.wsa.convergence)
         names = self.scenario.robot_names
@@ -67,11 +88,12 @@ class CoordinatorNode(Node):
         self.iteration = 0  # real time: its own count
         self.roles_pub = self.create_publisher(RoleArray, ROLES.name, topic_qos(ROLES, prey_count))
         subscribe_poses(self, self.scenario, self.params, self._on_pose, self.guard)
-        self.create_subscription(HuntStatus, STATUS.name, self._on_status, topic_qos(STATUS))
+        self.create_subscription(HuntStatus, STATUS.name, self._on_status, reader_qos(STATUS))
         if self.lockstep:
             self.create_subscription(Step, STEP.name, self._on_step, topic_qos(STEP))
         else:
             self.create_timer(self.scenario.timing.decision_period, self._on_decision_tick)
+        self.create_timer(0.1, self._on_watchdog)
         self.get_logger().info(f"coordinator ready ({self.params.mode}, poses as "
                                f"{self.params.pose_type})")
 
@@ -81,6 +103,8 @@ class CoordinatorNode(Node):
         return self._params.value
 
     def _on_pose(self, who: str, point: Point, orientation: Point, step: int | None) -> None:
+        self.pose_at = now = time.monotonic()
+        self.guard.accepts(STATUS.name, self.claims.refuted(now))
         if self.lockstep:
             if step is not None:
                 self.inbox.on_pose(who, step, point)
@@ -97,15 +121,57 @@ class CoordinatorNode(Node):
             self.inbox.on_step(msg.step, msg.iteration, msg.decision, msg.active, msg.hunted)
             self._assign_ready()
 
+    def _seen(self) -> tuple[int, Array | None, Sequence[Point]]:
+        """The coordinator's own view: its iteration, the robots' and the prey's positions."""
+        if self.lockstep:
+            return self.view if self.view is not None else (-1, None, ())
+        names = self.scenario.robot_names
+        if any(n not in self.poses for n in (*names, *self.prey)):
+            return self.iteration, None, ()
+        return (self.iteration, np.array([self.poses[n] for n in names], dtype=np.float64),
+                [self.poses[p] for p in self.prey])
+
     def _on_status(self, msg: HuntStatus) -> None:
-        if not self.guard.accepts(STATUS.name, status_problem(msg, self.scenario)):
+        if self.finished or not self.guard.accepts(STATUS.name,
+                                                   status_problem(msg, self.scenario)):
             return
-        self.hunted = hunted_from_msg(msg)
-        if msg.state != HuntStatus.RUNNING:
+        iteration, positions, prey = self._seen()
+        claim = end_claim_from_msg(msg)
+        if claim is not None:
+            confirmed = self.claims.confirms(claim, iteration, self.scenario.robot_names,
+                                             positions, prey)
+            if self.claims.claim(claim, time.monotonic(), confirmed):
+                self.get_logger().info(f"the hunt is over ({claim.state.replace('_', ' ')})")
+                self.finished = True
+            return
+        if self.lockstep:  # each step says which prey are hunted
+            return
+        for k, hunted in enumerate(hunted_from_msg(msg)):
+            if hunted or not self.hunted[k]:
+                continue
+            if positions is not None and capture_seen(self.scenario, self.scenario.robot_names,
+                                                      positions, prey[k], -self.margin):
+                self.hunted[k] = False
+            else:
+                self.guard.accepts(STATUS.name, f"it says prey {k} is caught, which the "
+                                   "coordinator's poses do not show")
+
+    def _on_foreign(self, found: Foreign) -> None:
+        if self.scenario.graph.foreign_publishers == "abort" and not self.finished:
+            self.get_logger().error(f"stopping (graph.foreign_publishers: abort): "
+                                    f"{found.full_name} publishes on {found.topic}")
+            self.exit_code, self.finished = 1, True
+
+    def _on_watchdog(self) -> None:
+        if not self.finished and self.claims.silent(time.monotonic(), self.pose_at):
+            self.get_logger().info(f"the world fell silent {self.claims.silence:g} s after "
+                                   "saying the hunt is over")
             self.finished = True
 
     def _assign_ready(self) -> None:
         state = self.inbox.take()
+        if state is not None:
+            self.view = (state.iteration, state.positions, state.targets)
         if state is None or not state.active:
             return
         rows = [self.scenario.robot_names.index(name) for name in state.active]

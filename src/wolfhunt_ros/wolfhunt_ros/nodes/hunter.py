@@ -23,10 +23,18 @@ a hunter in no pack has its roles once every pack's are in, and holds its positi
   holds its position). It sends a ``cmd_vel`` only for the steps that name it active.
 
 Safety: a pose, step or roles message that fails its check (non-finite values, poses
-outside the workspace, unknown robots or roles) is rejected with a throttled warning; in
-real time, when its own robot's pose has not come for ``pose_timeout`` seconds, the hunter
-commands a stop (a zero ``Twist``). It ends its run when the world's ``/wolfhunt/status``
-says the hunt is over.
+outside the workspace, unknown robots or roles, a step whose iteration is not its step's)
+is rejected with a throttled warning; in real time, when its own robot's pose has not come
+for ``pose_timeout`` seconds, the hunter commands a stop (a zero ``Twist``).
+
+Trust (:mod:`~wolfhunt_ros.core.trust`, ``docs/security.md``): roles must come in the order
+of the iterations (lockstep: not ahead of the world's steps) and name as leader the robot
+that the hunter's own poses elect (:func:`~wolfhunt_ros.core.trust.leader_problem`); of
+several assignments of one iteration, the first its view confirms counts. It ends its run
+when the world's ``/wolfhunt/status`` says the hunt is over and its own view confirms it
+(lockstep: the capture in its poses, the iteration limit in its count), or when the world
+falls silent after saying so (:class:`~wolfhunt_ros.core.trust.EndClaims`); a claim the
+poses that still come refute is rejected.
 """
 
 from __future__ import annotations
@@ -47,13 +55,25 @@ from ..core.hunter import HunterBrain
 from ..core.pacing import DecisionClock, LockstepRoles, OwnRoles, StepInbox, StepInput
 from ..core.packs import PackRoles
 from ..core.prey import prey_name
+from ..core.trust import EndClaims, fitness_tolerance, leader_problem
 from ..core.types import Point
 from ..core.wsa import Decision
-from ..graph.convert import decision_to_msg, pack_roles_from_msg, sim_time_to_msg, twist_to_msg
+from ..graph.convert import (
+    decision_to_msg,
+    end_claim_from_msg,
+    pack_roles_from_msg,
+    sim_time_to_msg,
+    twist_to_msg,
+)
 from ..graph.params import HunterParams, NodeParameters, ParameterError
-from ..graph.support import InputGuard, run_node, subscribe_poses, topic_qos
+from ..graph.support import InputGuard, reader_qos, run_node, subscribe_poses, topic_qos
 from ..graph.topics import ROBOT_CMD_VEL, ROBOT_DECISION, ROLES, STATUS, STEP
-from ..graph.validate import roles_problem, step_problem
+from ..graph.validate import roles_problem, status_problem, step_problem
+
+#: Real time: roles more iterations ahead of the last accepted than this are refused ...
+ROLES_AHEAD = 3
+#: ... unless none were accepted for this many decision periods (a restarted coordinator).
+ROLES_RESTART_PERIODS = 3.0
 
 
 class HunterNode(Node):
@@ -76,6 +96,12 @@ class HunterNode(Node):
                                  lag=0 if self.lockstep else 1)
         self.drive = drive_of(self.scenario)
         self.guard = InputGuard(self)
+        self.tolerance = fitness_tolerance(self.scenario, self.lockstep)
+        self.claims = EndClaims(self.scenario, self.params.pose_timeout, self.lockstep)
+        self.pose_at: float | None = None  # when the last pose came (of anyone)
+        self.view: StepInput | None = None  # lockstep: the last step taken
+        self._unanswered: StepInput | None = None  # lockstep: the last, if it was not active
+        self.roles_heard: tuple[int, float] | None = None  # real time: iteration, when
         names = self.scenario.robot_names
         prey_count = len(self.scenario.target.starts)
         self.prey = tuple(prey_name(k) for k in range(prey_count))
@@ -99,8 +125,8 @@ class HunterNode(Node):
                                                 topic_qos(ROBOT_DECISION))
         subscribe_poses(self, self.scenario, self.params, self._on_pose, self.guard, own=robot)
         self.create_subscription(RoleArray, ROLES.name, self._on_roles,
-                                 topic_qos(ROLES, prey_count))
-        self.create_subscription(HuntStatus, STATUS.name, self._on_status, topic_qos(STATUS))
+                                 reader_qos(ROLES, prey_count))
+        self.create_subscription(HuntStatus, STATUS.name, self._on_status, reader_qos(STATUS))
         if self.lockstep:
             self.create_subscription(Step, STEP.name, self._on_step, topic_qos(STEP))
         self.create_timer(0.05, self._on_watchdog)
@@ -118,6 +144,8 @@ class HunterNode(Node):
     # -- inputs -------------------------------------------------------------------------
 
     def _on_pose(self, who: str, point: Point, orientation: Point, step: int | None) -> None:
+        self.pose_at = now = time.monotonic()
+        self.guard.accepts(STATUS.name, self.claims.refuted(now))
         if self.lockstep:
             if step is not None:
                 self.inbox.on_pose(who, step, point, orientation)
@@ -129,14 +157,31 @@ class HunterNode(Node):
             self._command_realtime()
 
     def _on_step(self, msg: Step) -> None:
-        if self.guard.accepts(STEP.name, step_problem(msg, self.scenario)):
-            self.inbox.on_step(msg.step, msg.iteration, msg.decision, msg.active, msg.hunted)
-            self._answer_ready(self._take_step())
+        if not self.guard.accepts(STEP.name, step_problem(msg, self.scenario)):
+            return
+        skipped = self._unanswered
+        if skipped is not None and msg.step == skipped.step and self.robot in msg.active:
+            # A barrier that left this robot out, then the world's (re-sent) naming it:
+            # the first was not the world's. Answer the step now.
+            self.guard.accepts(STEP.name, f"step {msg.step} came first without "
+                               f"{self.robot} among the active robots, then with it")
+            self._unanswered = None
+            self._answer(skipped)
+            return
+        self.inbox.on_step(msg.step, msg.iteration, msg.decision, msg.active, msg.hunted)
+        self._answer_ready(self._take_step())
 
     def _on_roles(self, msg: RoleArray) -> None:
-        if not self.guard.accepts(ROLES.name, roles_problem(msg, self.scenario)):
+        problem = roles_problem(msg, self.scenario) or self._roles_order_problem(msg.iteration)
+        pack = pack_roles_from_msg(msg) if problem is None else None
+        if pack is not None and not self.lockstep:  # lockstep: checked at the decision
+            problem = leader_problem(pack, {n: p for n, (p, _) in self.poses.items()},
+                                     self._prey_seen(), self.tolerance)
+        if pack is None or not self.guard.accepts(ROLES.name, problem):
             return
-        roles = self.own_roles.on_pack(pack_roles_from_msg(msg))
+        if not self.lockstep:
+            self.roles_heard = (msg.iteration, time.monotonic())
+        roles = self.own_roles.on_pack(pack)
         if roles is None:  # not this robot's pack, and the iteration's packs are not all in
             return
         if self.lockstep:
@@ -146,12 +191,76 @@ class HunterNode(Node):
             self.roles, self.roles_seen = roles, self.roles_seen + 1
             self._decide_realtime()
 
+    def _roles_order_problem(self, iteration: int) -> str | None:
+        """Why roles of ``iteration`` are out of order, or ``None``.
+
+        Lockstep: not older than the newest roles that came, nor ahead of the world's step
+        by more than one iteration. Real time: not older than the last accepted, nor more
+        than :data:`ROLES_AHEAD` ahead, unless none came for
+        :data:`ROLES_RESTART_PERIODS` periods (a restarted coordinator counts from 0).
+        """
+        if self.lockstep:
+            if iteration < self.lockstep_roles.iteration:
+                return (f"iteration {iteration} is older than iteration "
+                        f"{self.lockstep_roles.iteration}, whose roles came already")
+            if self.view is not None and iteration > self.view.iteration + 1:
+                return (f"iteration {iteration} is ahead of the world's steps (iteration "
+                        f"{self.view.iteration})")
+            return None
+        if self.roles_heard is None:
+            return None
+        last, at = self.roles_heard
+        if time.monotonic() - at > ROLES_RESTART_PERIODS * self.scenario.timing.decision_period:
+            return None
+        if iteration < last:
+            return f"iteration {iteration} is older than iteration {last}, accepted already"
+        if iteration > last + ROLES_AHEAD:
+            return (f"iteration {iteration} is more than {ROLES_AHEAD} ahead of iteration "
+                    f"{last}, accepted last")
+        return None
+
+    def _prey_seen(self) -> list[Point]:
+        """Real time: every prey's newest position, once each is known (else none)."""
+        if any(p not in self.poses for p in self.prey):
+            return []
+        return [self.poses[p][0] for p in self.prey]
+
     def _on_status(self, msg: HuntStatus) -> None:
-        if msg.state != HuntStatus.RUNNING and not self.finished:
-            self.get_logger().info("the hunt is over")
-            self.finished = True
+        if self.finished or not self.guard.accepts(STATUS.name,
+                                                   status_problem(msg, self.scenario)):
+            return
+        claim = end_claim_from_msg(msg)
+        if claim is None:
+            return
+        prey: Sequence[Point]
+        if self.lockstep:
+            view = self.view
+            iteration, positions, prey = ((view.iteration, view.positions, view.targets)
+                                          if view is not None else (-1, None, ()))
+        else:
+            poses = self._robot_poses()
+            iteration, positions, prey = (self.clock.iteration,
+                                          None if poses is None else poses[0],
+                                          self._prey_seen())
+        confirmed = self.claims.confirms(claim, iteration, self.scenario.robot_names,
+                                         positions, prey)
+        if self.claims.claim(claim, time.monotonic(), confirmed):
+            self._end(f"the hunt is over ({claim.state.replace('_', ' ')})")
+        else:
+            self.get_logger().info(
+                f"a status says the hunt is over ({claim.state.replace('_', ' ')}), which "
+                "this hunter's view does not confirm: going on until the world falls silent",
+                throttle_duration_sec=5.0)
+
+    def _end(self, reason: str) -> None:
+        self.get_logger().info(reason)
+        self.finished = True
 
     def _on_watchdog(self) -> None:
+        if not self.finished and self.claims.silent(time.monotonic(), self.pose_at):
+            self._end(f"the world fell silent {self.claims.silence:g} s after saying the "
+                      "hunt is over")
+            return
         if self.lockstep:
             self._answer_ready(self._take_step())
             return
@@ -186,7 +295,10 @@ class HunterNode(Node):
                 and self.cmd_vel_pub.get_subscription_count() >= len(listeners)
             if not self._world_hears:
                 return None
-        return self.inbox.take()
+        step = self.inbox.take()
+        if step is not None:
+            self.view = step
+        return step
 
     def _answer_ready(self, step: StepInput | None) -> None:
         waiting = self.lockstep_roles
@@ -199,13 +311,23 @@ class HunterNode(Node):
                 f"no roles for iteration {state.iteration} after {waiting.roles_timeout:g} s: "
                 + ("keeping the last roles" if waiting.roles else "holding position"))
         if state.decision or self.brain.decision is None:
+            positions = {n: (float(p[0]), float(p[1])) for n, p in
+                         zip(self.scenario.robot_names, state.positions, strict=True)}
+            for problem in waiting.choose(lambda roles: leader_problem(
+                    roles, positions, state.targets, self.tolerance)):
+                self.guard.accepts(ROLES.name, problem)
             self._decide(state.iteration, state.positions, state.targets, waiting.roles,
                          sim_time_to_msg(state.step, self.scenario.control_period))
+        self._unanswered = None if self.robot in state.active else state
         if self.robot in state.active:
-            # A strategy that steers at every control step does so from the step's own
-            # state, but at a decision state (as the headless loop).
-            seen = None if state.decision else (state.targets[self.prey_index], state.step)
-            self._command(self.brain.velocity(state.positions, state.orientations, seen))
+            self._answer(state)
+
+    def _answer(self, state: StepInput) -> None:
+        """Command the robot for lockstep state ``state`` (once per step)."""
+        # A strategy that steers at every control step does so from the step's own
+        # state, but at a decision state (as the headless loop).
+        seen = None if state.decision else (state.targets[self.prey_index], state.step)
+        self._command(self.brain.velocity(state.positions, state.orientations, seen))
 
     # -- real time ----------------------------------------------------------------------
 

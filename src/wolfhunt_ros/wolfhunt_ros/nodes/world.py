@@ -41,6 +41,10 @@ ends its run.
 With ``wait_for_recorder`` it takes its first step only once that recorder announces it
 hears every topic. Every command and decision it receives is checked first; a bad one is
 dropped with a throttled warning (a hunter whose commands are dropped counts as silent).
+It watches who publishes on the graph's topics (:mod:`~wolfhunt_ros.graph.watch`): each
+publisher the design does not have there is logged and named in the summary's
+``foreign_publishers``, and under ``graph.foreign_publishers: abort`` it ends the run
+(status aborted, exit code 1); the summary's ``rejected`` has what every node rejected.
 """
 
 from __future__ import annotations
@@ -83,7 +87,7 @@ from ..graph.convert import (
 from ..graph.markers import scene_markers
 from ..graph.params import NodeParameters, ParameterError, WorldParams
 from ..graph.poses import PosePublishers
-from ..graph.support import InputGuard, run_node, topic_qos
+from ..graph.support import InputGuard, reader_qos, run_node, topic_qos
 from ..graph.topics import (
     CLOCK,
     MARKERS,
@@ -97,6 +101,7 @@ from ..graph.topics import (
     TARGET_CMD_VEL,
 )
 from ..graph.validate import decision_problem, roles_problem, twist_problem
+from ..graph.watch import Foreign, Traffic, expected_publishers
 
 
 class WorldNode(Node):
@@ -118,6 +123,8 @@ class WorldNode(Node):
         self.trace = JsonlStream(params.trace_path) if params.trace_path else None
         self.hunt = Hunt(self.scenario, self.scenario.seed, self._write_trace, self.teleop)
         self.guard = InputGuard(self)
+        self.traffic = Traffic(self, self.guard, expected_publishers(self.scenario),
+                               self._on_foreign, reports=True)
         names = self.scenario.robot_names
         self.pacer = make_pacer(params.lockstep, names, self.scenario.control_period,
                                 self.scenario.timing.decision_period, params.hunter_timeout,
@@ -149,11 +156,11 @@ class WorldNode(Node):
         for name in names:
             self.create_subscription(Twist, ROBOT_CMD_VEL.of(name),
                                      functools.partial(self._on_cmd_vel, name),
-                                     topic_qos(ROBOT_CMD_VEL))
+                                     reader_qos(ROBOT_CMD_VEL))
             self.create_subscription(HunterDecision, ROBOT_DECISION.of(name),
                                      self._on_decision, topic_qos(ROBOT_DECISION))
         self.create_subscription(RoleArray, ROLES.name, self._on_roles,
-                                 topic_qos(ROLES, prey_count))
+                                 reader_qos(ROLES, prey_count))
         if self.teleop:
             self.create_subscription(Twist, TARGET_CMD_VEL.name, self._on_target_cmd,
                                      topic_qos(TARGET_CMD_VEL))
@@ -201,7 +208,12 @@ class WorldNode(Node):
             self._advance_if_complete()
 
     def _on_roles(self, msg: RoleArray) -> None:
-        if self.guard.accepts(ROLES.name, roles_problem(msg, self.scenario)):
+        problem = roles_problem(msg, self.scenario)
+        iteration = self.hunt.world.iteration
+        if problem is None and self.params.lockstep and msg.iteration > iteration:
+            # Lockstep: the coordinator assigns the iteration the world is in.
+            problem = f"iteration {msg.iteration} is ahead of the world's ({iteration})"
+        if self.guard.accepts(ROLES.name, problem):
             pack = pack_roles_from_msg(msg)
             if pack.iteration != self.rings_iteration:  # a new assignment: its rings only
                 self.rings, self.rings_iteration = {}, pack.iteration
@@ -219,6 +231,16 @@ class WorldNode(Node):
             return
         vx, vy, _ = twist_from_msg(msg)
         self.target_cmd = (vx, vy, time.monotonic())
+
+    def _on_foreign(self, found: Foreign) -> None:
+        if self.scenario.graph.foreign_publishers != "abort" or self.finished:
+            return
+        self.get_logger().error(f"aborting the hunt (graph.foreign_publishers: abort): "
+                                f"{found.full_name} publishes on {found.topic}")
+        self.exit_code = 1
+        self.finished = True
+        self._write_results(complete=False)
+        self._publish_status(aborted=True)
 
     # -- pacing -------------------------------------------------------------------------
 
@@ -400,10 +422,10 @@ class WorldNode(Node):
         """Whether every prey is caught."""
         return all(caught is not None for caught in self.hunt.world.caught)
 
-    def _publish_status(self) -> None:
+    def _publish_status(self, aborted: bool = False) -> None:
         self.status_pub.publish(status_to_msg(self.hunt.world, self.hunt.capture,
                                               self.hunt.packs, self.finished,
-                                              self.scenario.control_period))
+                                              self.scenario.control_period, aborted))
 
     def _publish_markers(self) -> None:
         """The scene's markers, while anyone subscribes (volatile: no one else could get them)."""
@@ -444,7 +466,8 @@ class WorldNode(Node):
             self.get_logger().info(report)
 
     def _write_results(self, complete: bool) -> None:
-        summary = self.hunt.summary(complete, self.outages.summary(self.hunt.world.iteration))
+        summary = self.hunt.summary(complete, self.outages.summary(self.hunt.world.iteration),
+                                    self.traffic.foreign_publishers(), self.traffic.rejected())
         if self.trace is not None:
             self.trace.close()
         if self.params.summary_path:
