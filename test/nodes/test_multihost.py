@@ -11,7 +11,6 @@ trace bit for bit. The namespaces are removed even when the test fails.
 from __future__ import annotations
 
 import os
-import shutil
 import signal
 import subprocess
 import sys
@@ -19,6 +18,7 @@ import time
 from collections.abc import Iterator
 from pathlib import Path
 
+import netns
 import pytest
 
 from ros_testing import ISOLATION_ENV, reserved_domain_id
@@ -29,65 +29,19 @@ from wolfhunt_ros.graph.topics import brain_params, hunter_remaps
 
 #: Bounded waits, generous for a loaded 2-core machine.
 WAIT_SEC = 90.0
-SUBNET = "10.213.{}.{}"
 #: The hosts: name -> the nodes it runs.
 HOSTS = {"w": ("world", "coordinator"), "a": ("robot_1", "robot_2"),
          "b": ("robot_3", "robot_4")}
 
 
-def ip(*args: str) -> None:
-    subprocess.run(["ip", *args], check=True, capture_output=True, text=True, timeout=30)
-
-
-def netns_available() -> str | None:
-    """Why namespaces cannot be made here, or ``None``."""
-    if os.geteuid() != 0:
-        return "network namespaces need root"
-    if shutil.which("ip") is None:
-        return "no ip command (iproute2)"
-    return None
-
-
 @pytest.fixture
 def hosts() -> Iterator[dict[str, tuple[str, str]]]:
     """Three namespaces on one bridge: host -> (namespace, address)."""
-    reason = netns_available()
+    reason = netns.unavailable()
     if reason is not None:
         pytest.skip(reason)
-    tag = f"wh{os.getpid() % 100000}"
-    subnet = os.getpid() % 200 + 20
-    made: dict[str, tuple[str, str]] = {}
-    try:
-        for i, host in enumerate(HOSTS, start=1):
-            namespace = f"{tag}-{host}"
-            ip("netns", "add", namespace)
-            made[host] = (namespace, SUBNET.format(subnet, i))
-            ip("-n", namespace, "link", "set", "lo", "up")
-        world_ns = made["w"][0]
-        ip("-n", world_ns, "link", "add", "br0", "type", "bridge")
-        ip("-n", world_ns, "link", "set", "br0", "up")
-        ip("-n", world_ns, "addr", "add", f"{made['w'][1]}/24", "dev", "br0")
-        for host in ("a", "b"):
-            namespace, address = made[host]
-            near, far = f"{tag}{host}w", f"{tag}{host}h"
-            ip("link", "add", near, "type", "veth", "peer", "name", far)
-            ip("link", "set", near, "netns", world_ns)
-            ip("link", "set", far, "netns", namespace)
-            ip("-n", world_ns, "link", "set", near, "master", "br0")
-            ip("-n", world_ns, "link", "set", near, "up")
-            ip("-n", namespace, "addr", "add", f"{address}/24", "dev", far)
-            ip("-n", namespace, "link", "set", far, "up")
+    with netns.hosts(list(HOSTS)) as made:
         yield made
-    finally:
-        for namespace, _ in made.values():
-            pids = subprocess.run(["ip", "netns", "pids", namespace], capture_output=True,
-                                  text=True).stdout.split()
-            for pid in pids:
-                try:
-                    os.kill(int(pid), signal.SIGKILL)
-                except (ProcessLookupError, ValueError):
-                    pass
-            subprocess.run(["ip", "netns", "del", namespace], capture_output=True)
 
 
 def test_a_lockstep_team_across_three_hosts_reproduces_the_core(hosts, tmp_path):
