@@ -91,6 +91,8 @@ _HEADING = "orientation: the heading's yaw quaternion; identity for holonomic ro
 _TWIST = ("holonomic: `linear.x`, `linear.y` in the map frame; diff_drive: `linear.x` "
           "along the heading and `angular.z`, `linear.y` 0")
 _WORLD = "world (only while it has subscribers)"
+#: The subscriptions of the control topics keep more than the publishers (support.reader_qos).
+_DEEP = "the nodes' subscriptions keep at least the last 100 (docs/security.md)"
 
 #: Every robot's pose, ``{robot}`` standing for its name (the default of the hunters' and
 #: coordinator's ``robot_pose_topic``).
@@ -120,7 +122,7 @@ STEP = GraphTopic(
     "robots)", "hunters and coordinator in lockstep")
 ROBOT_CMD_VEL = GraphTopic(
     "/{robot}/cmd_vel", "geometry_msgs/msg/Twist", COMMANDS, "hunter", "world",
-    type_note=_TWIST)
+    type_note=_TWIST, qos_note=_DEEP)
 ROBOT_DECISION = GraphTopic(
     "/{robot}/decision", "wolfhunt_msgs/msg/HunterDecision", DECISIONS,
     "hunter (at each decision)", "world (the trace, the markers)",
@@ -128,8 +130,7 @@ ROBOT_DECISION = GraphTopic(
 ROLES = GraphTopic(
     "/wolfhunt/roles", "wolfhunt_msgs/msg/RoleArray", ROLES_LATCHED, "coordinator",
     "hunters, world (the rings, for the markers)", type_note="one per pack and decision",
-    qos_note="latched; K the number of prey, 1 with one prey; publisher and subscribers "
-             "alike")
+    qos_note=f"latched; K the number of prey, 1 with one prey; {_DEEP}")
 #: A teleoperated prey's command (the first prey's; ``prey:=teleop`` hunts one prey).
 TARGET_CMD_VEL = GraphTopic(
     "/target/cmd_vel", "geometry_msgs/msg/Twist", COMMANDS, "(a teleop tool)",
@@ -139,7 +140,7 @@ STATUS = GraphTopic(
     "hunters and coordinator (they end their run when it says the hunt is over and their "
     "own poses confirm it, or the world falls silent after it; in real time the "
     "coordinator also takes the prey still hunted from it), users",
-    qos_note="latched")
+    qos_note=f"latched; {_DEEP}")
 MARKERS = GraphTopic(
     "/wolfhunt/markers", "visualization_msgs/msg/MarkerArray", STREAM, _WORLD,
     "(RViz, Foxglove)")
@@ -155,7 +156,7 @@ REJECTIONS = GraphTopic(
     "world (the summary's `rejected`)",
     type_note="JSON: `node` (its full name), `rejected` (per topic, the messages rejected "
               "so far), `last` (per topic, the last problem)",
-    qos_note="latched")
+    qos_note=f"latched; {_DEEP}")
 CLOCK = GraphTopic(
     "/clock", "rosgraph_msgs/msg/Clock", SENSOR, "world", "(nodes with `use_sim_time`)")
 
