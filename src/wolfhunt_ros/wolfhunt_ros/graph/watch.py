@@ -53,6 +53,11 @@ WORLD = ("world", "/")
 COORDINATOR = ("coordinator", "/")
 
 
+def full_name(node: str, namespace: str) -> str:
+    """A node's fully qualified name, e.g. ``/robot_1/hunter`` (``/world`` in ``/``)."""
+    return f"{namespace.rstrip('/')}/{node}"
+
+
 def hunter_of(robot: str) -> tuple[str, str]:
     """The hunter node of ``robot``: ``hunter`` in the robot's namespace."""
     return ("hunter", f"/{robot}")
@@ -73,7 +78,7 @@ class Foreign:
     @property
     def full_name(self) -> str:
         """The node's fully qualified name, e.g. ``/robot_1/hunter``."""
-        return f"{self.namespace.rstrip('/')}/{self.node}"
+        return full_name(self.node, self.namespace)
 
 
 def expected_publishers(scenario: Scenario, poses: bool = True) -> dict[str, tuple[str, str]]:
@@ -159,7 +164,7 @@ class PublisherWatch:
                 what += f": a second hunter for {found.namespace.strip('/')}? Stop one of them"
         else:
             what = (f"{found.full_name} publishes on {found.topic}, where only "
-                    f"{expected[1].rstrip('/')}/{expected[0]} should")
+                    f"{full_name(*expected)} should")
         self.node.get_logger().warn(f"foreign publisher: {what}")
         self.on_foreign(found)
 

@@ -18,6 +18,7 @@ from typing import Any
 from ..cli import EXIT_INCOMPLETE, counted, result_line
 from ..core.io import read_jsonl
 from ..core.summary import Summary
+from ..graph.watch import full_name
 from ..tools.bagfile import BagError, counts_in, opened_bag
 from ..tools.bagtrace import trace_in
 from .picture import Picture
@@ -73,7 +74,7 @@ def report_hunt(args: argparse.Namespace, out: Path, policy: ExitPolicy,
 def report_traffic(summary: Summary) -> None:
     """The publishers the design does not expect, and what each node rejected."""
     for found in summary["foreign_publishers"]:
-        name = f"{found['namespace'].rstrip('/')}/{found['node']}"
+        name = full_name(found["node"], found["namespace"])
         print(f"run_demo: foreign publisher on {found['topic']}: {name} (docs/security.md)")
     for entry in summary["rejected"]:
         print(f"run_demo: {entry['node']} rejected {counted(entry['count'], 'message')} on "

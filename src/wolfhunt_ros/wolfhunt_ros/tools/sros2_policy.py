@@ -23,7 +23,6 @@ from ..core.config import ConfigError, default_scenario_path, load_scenario
 from ..core.io import write_text
 from ..core.scenario import Scenario
 from ..graph.topics import (
-    CLOCK,
     MARKERS,
     PREY_ODOM,
     PREY_POSE,
@@ -39,6 +38,7 @@ from ..graph.topics import (
     STEP,
     TARGET_CMD_VEL,
 )
+from ..graph.watch import COORDINATOR, WORLD, expected_publishers, hunter_of
 
 #: What every ROS node uses: its log, the parameter events, its parameter services.
 NODE_PUBLISH = ("/rosout", "/parameter_events")
@@ -60,28 +60,34 @@ class Profile:
 
 
 def profiles(scenario: Scenario) -> list[Profile]:
-    """The graph's nodes, each with exactly its own topics."""
+    """The graph's nodes, each with exactly its own topics.
+
+    Who publishes a watched topic is :func:`~wolfhunt_ros.graph.watch.expected_publishers`'
+    table (the one the nodes report foreign publishers against); each node also publishes
+    its rejections, the world its markers and scenario, the recorder its readiness.
+    """
+    expected = expected_publishers(scenario)
+
+    def own(node: tuple[str, str]) -> tuple[str, ...]:
+        return tuple(topic for topic, who in expected.items() if who == node)
     robots = scenario.robot_names
     poses = [*(t.of(r) for r in robots for t in (ROBOT_POSE, ROBOT_ODOM)),
              *(t.of_prey(k) for k in range(len(scenario.target.starts))
                for t in (PREY_POSE, PREY_ODOM))]
-    graph = [STEP.name, STATUS.name, ROLES.name, MARKERS.name, SCENARIO.name, CLOCK.name]
+    commands = [t.of(r) for r in robots for t in (ROBOT_CMD_VEL, ROBOT_DECISION)]
     hunters = [Profile(f"/wolfhunt/{robot}", f"/{robot}", "hunter",
-                       (ROBOT_CMD_VEL.of(robot), ROBOT_DECISION.of(robot), REJECTIONS.name),
+                       (*own(hunter_of(robot)), REJECTIONS.name),
                        (*poses, ROLES.name, STATUS.name, STEP.name)) for robot in robots]
-    every = sorted({*poses, *graph, *(t.of(r) for r in robots
-                                      for t in (ROBOT_CMD_VEL, ROBOT_DECISION)),
-                    REJECTIONS.name})
     return [
         Profile("/wolfhunt/world", "/", "world",
-                (*poses, STEP.name, STATUS.name, MARKERS.name, SCENARIO.name, CLOCK.name,
-                 REJECTIONS.name),
-                (*(t.of(r) for r in robots for t in (ROBOT_CMD_VEL, ROBOT_DECISION)),
-                 ROLES.name, REJECTIONS.name, TARGET_CMD_VEL.name, RECORDER_READY.name)),
-        Profile("/wolfhunt/coordinator", "/", "coordinator", (ROLES.name, REJECTIONS.name),
-                (*poses, STATUS.name, STEP.name)),
+                (*own(WORLD), MARKERS.name, SCENARIO.name, REJECTIONS.name),
+                (*commands, ROLES.name, REJECTIONS.name, TARGET_CMD_VEL.name,
+                 RECORDER_READY.name)),
+        Profile("/wolfhunt/coordinator", "/", "coordinator",
+                (*own(COORDINATOR), REJECTIONS.name), (*poses, STATUS.name, STEP.name)),
         *hunters,
-        Profile("/wolfhunt/recorder", "/", "recorder", (RECORDER_READY.name,), tuple(every)),
+        Profile("/wolfhunt/recorder", "/", "recorder", (RECORDER_READY.name,),
+                tuple(sorted({*expected, MARKERS.name, SCENARIO.name, REJECTIONS.name}))),
     ]
 
 
