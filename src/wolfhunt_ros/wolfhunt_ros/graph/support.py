@@ -20,11 +20,12 @@ import rclpy
 from rclpy.context import Context
 from rclpy.duration import Duration
 from rclpy.exceptions import InvalidTopicNameException
-from rclpy.executors import Executor, ExternalShutdownException
+from rclpy.executors import Executor
 from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.serialization import deserialize_message
+from rclpy.signals import SignalHandlerOptions
 from rclpy.topic_endpoint_info import TopicEndpointInfo
 from rclpy.validate_topic_name import validate_topic_name
 from std_msgs.msg import String
@@ -189,22 +190,37 @@ class InputGuard:
 class StopSignal:
     """A stop request: set by SIGINT or SIGTERM once :meth:`catch` installed it.
 
-    For tools that end their own work cleanly (the recorder closes its bag, the player
-    flushes its publishers); pair it with ``rclpy.init(...,
-    signal_handler_options=SignalHandlerOptions.NO)``.
+    For programs that end their own work cleanly (a node ends its spin loop and tears down
+    its executor and node, the recorder closes its bag, the player flushes its publishers);
+    pair it with ``rclpy.init(..., signal_handler_options=SignalHandlerOptions.NO)``.
+    rclpy's own handlers shut the context down from another thread at once, so that a
+    callback running at that moment fails on its next ROS call ("context is invalid"), and
+    the exception it leaves can hold the executor, and the node in it, until the
+    interpreter's last garbage collection (docs/graph.md, "How a node stops").
     """
 
     def __init__(self) -> None:
         self.requested = False
+        self._before: dict[int, Any] = {}
+        self._once = False
 
-    def catch(self) -> StopSignal:
-        """Take SIGINT and SIGTERM as a stop request from now on; return self."""
+    def catch(self, once: bool = False) -> StopSignal:
+        """Take SIGINT and SIGTERM as a stop request from now on; return self.
+
+        ``once``: only the first; it gives both signals back what they did before, so
+        that a second one acts at once (SIGTERM's default ends the process wherever it
+        waits).
+        """
+        self._once = once
         for s in (signal.SIGINT, signal.SIGTERM):
-            signal.signal(s, self._on_signal)
+            self._before[s] = signal.signal(s, self._on_signal)
         return self
 
     def _on_signal(self, signum: int, frame: FrameType | None) -> None:
         self.requested = True
+        if self._once:
+            for s, handler in self._before.items():
+                signal.signal(s, handler)
 
 
 PoseCallback = Callable[[str, Point, Point, int | None], None]
@@ -281,31 +297,39 @@ def spin_while(executor: Executor, keep_going: Callable[[], bool], period: float
 
 
 def run_node(factory: Callable[[], Node], args: Sequence[str] | None, program: str) -> int:
-    """The Jazzy ``main()``: init, spin until the node is done, shutdown or Ctrl-C.
+    """The Jazzy ``main()``: init, spin until the node is done or a signal, shut down.
 
     A node ends its own run by setting its ``finished`` attribute (the world does when the
     hunt is over, the others when they hear it); its ``exit_code`` attribute, if any, is
-    the process's. A bad parameter or configuration ends the process with exit code 2 and
-    a one-line message, ``<program>: error: ...``, never a traceback.
+    the process's. The first SIGINT or SIGTERM ends the spin loop (a :class:`StopSignal`),
+    then the executor, the node and the context are shut down in that order, so that the
+    node and its DDS participant are gone before ``main()`` returns. A second signal acts
+    as if none were caught. A bad parameter or configuration ends the process with exit
+    code 2 and a one-line message, ``<program>: error: ...``, never a traceback.
     """
-    rclpy.init(args=None if args is None else list(args))
+    stop = StopSignal().catch(once=True)
+    rclpy.init(args=None if args is None else list(args),
+               signal_handler_options=SignalHandlerOptions.NO)
     node: Node | None = None
+    executor: Executor | None = None
     code = 0
     try:
         node = factory()
         executor = NodeExecutor()
         executor.add_node(node)
-        spin_while(executor, lambda: not getattr(node, "finished", False))
-        if rclpy.ok():
+        spin_while(executor, lambda: not (stop.requested or getattr(node, "finished", False)))
+        if not stop.requested:
             flush_publishers(node)
         code = getattr(node, "exit_code", 0)
     except (ParameterError, ConfigError) as exc:
         print(f"{program}: error: {exc}", file=sys.stderr)
         code = 2
-    except (KeyboardInterrupt, ExternalShutdownException):
+    except KeyboardInterrupt:  # a second SIGINT
         code = getattr(node, "exit_code", 0) if node is not None else 0
     finally:
         if node is not None:
-            node.destroy_node()
+            node.destroy_node()  # the world stops its tick thread, writes its results
+        if executor is not None:
+            executor.shutdown()  # it holds the node: only now is the node destroyed
         rclpy.try_shutdown()
     return code

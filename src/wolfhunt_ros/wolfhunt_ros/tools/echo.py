@@ -20,11 +20,18 @@ from typing import Any
 import numpy as np
 import rclpy
 import yaml
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
+from rclpy.signals import SignalHandlerOptions
 from rclpy.utilities import remove_ros_args
 
-from ..graph.support import adapted_qos, message_class, spin_while, topic_name_problem
+from ..graph.support import (
+    StopSignal,
+    adapted_qos,
+    message_class,
+    spin_while,
+    topic_name_problem,
+)
 
 ECHO_DEPTH = 10
 
@@ -115,7 +122,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         except ImportError as exc:
             parser.error(str(exc))
     count = 1 if args.once else args.count
-    rclpy.init(args=all_args)
+    stop = StopSignal().catch(once=True)
+    rclpy.init(args=all_args, signal_handler_options=SignalHandlerOptions.NO)
     node: EchoNode | None = None
     code = 0
     try:
@@ -127,7 +135,7 @@ def main(argv: Sequence[str] | None = None) -> int:
 
         def listening() -> bool:
             nonlocal code, warned
-            if listener.done:
+            if listener.done or stop.requested:
                 return False
             if deadline is not None and time.monotonic() > deadline:
                 if listener.received == 0 or count is not None:
@@ -146,7 +154,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"wolfhunt-echo: error: {node.topic if node else args.topic}: {exc}",
               file=sys.stderr)
         code = 2
-    except (KeyboardInterrupt, ExternalShutdownException):
+    except KeyboardInterrupt:  # a second Ctrl-C
         pass
     finally:
         if node is not None:
