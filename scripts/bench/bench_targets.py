@@ -4,10 +4,10 @@
 ``python scripts/bench/bench_targets.py DIR`` reads what ``scripts/bench.sh`` wrote into ``DIR``
 (``core.json``, ``engines.json``, ``graph.json``, ``demo.json``, ``worlds.json``,
 ``crowd.json``, ``crowd_realtime.json``, ``play/play.json``, ``foreign.json``,
-``demos.json``) and
-prints one line per target: what it asks, what was measured, and ``met``, ``missed`` or
-``not judged`` (not run, or at sizes below the target's, as in ``bench.sh --quick``). It
-judges; it asserts nothing. Exit 0 whatever the verdicts, 2 if ``DIR`` is missing.
+``demos.json``, ``stop.json``) and prints one line per target: what it asks, what was
+measured, and ``met``, ``missed`` or ``not judged`` (not run, or at sizes below the
+target's, as in ``bench.sh --quick``). It judges; it asserts nothing. Exit 0 whatever the
+verdicts, 2 if ``DIR`` is missing.
 """
 
 from __future__ import annotations
@@ -209,9 +209,22 @@ def demos(folder: Path) -> Verdict | None:
     return measured, SMALL if data["runs"] < 30 else "met"
 
 
+def stops(folder: Path) -> Verdict | None:
+    """Issue 33: 50 lockstep graphs stopped at once, 2 busy loops beside, all end on SIGINT."""
+    data = _load(folder, "stop.json")
+    if data is None:
+        return None
+    measured = (f"{data['graphs']} graphs: {data['unclean']} processes not ended on SIGINT "
+                f"({data['killed']} killed), {data['problems']} graphs with a traceback or "
+                "'context is invalid'")
+    if data["unclean"] or data["problems"] or data["unstarted"]:
+        return measured, "missed"
+    return measured, SMALL if data["graphs"] < 50 else "met"
+
+
 TARGETS: list[Callable[[Path], Verdict | None]] = [
     demo, lockstep_floor, lockstep_before, realtime(16), realtime(32), hunts, agent_step,
-    engines, worlds, crowd, crowd_realtime, play, foreign, demos]
+    engines, worlds, crowd, crowd_realtime, play, foreign, demos, stops]
 
 
 def main() -> int:

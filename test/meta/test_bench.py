@@ -33,12 +33,12 @@ def test_every_benchmark_runs_in_its_quick_mode(tmp_path):
             text=True, timeout=TIMEOUT_SEC)
     assert result.returncode == 0, result.stdout + result.stderr
     for name in ("core", "engines", "graph", "demo", "worlds", "crowd", "crowd_realtime",
-                 "foreign", "demos"):
+                 "foreign", "demos", "stop"):
         assert (tmp_path / f"{name}.json").is_file(), name
     assert (tmp_path / "play" / "play.json").is_file()
     assert (tmp_path / "soak" / "soak.json").is_file()
     verdicts = [line for line in result.stdout.splitlines() if line.startswith("  [")]
-    assert len(verdicts) == 14 and not any("not run" in v for v in verdicts), verdicts
+    assert len(verdicts) == 15 and not any("not run" in v for v in verdicts), verdicts
     crowd = json.loads((tmp_path / "crowd.json").read_text())
     # converge 16 and dense 16-32, each on both drives, every strategy with the repulsion
     assert [(g["scenes"].split()[0], g["drive"]) for g in crowd["groups"]] == [

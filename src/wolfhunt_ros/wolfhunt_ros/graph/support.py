@@ -301,8 +301,9 @@ def run_node(factory: Callable[[], Node], args: Sequence[str] | None, program: s
 
     A node ends its own run by setting its ``finished`` attribute (the world does when the
     hunt is over, the others when they hear it); its ``exit_code`` attribute, if any, is
-    the process's. The first SIGINT or SIGTERM ends the spin loop (a :class:`StopSignal`),
-    then the executor, the node and the context are shut down in that order, so that the
+    the process's. The first SIGINT or SIGTERM ends the spin loop (a :class:`StopSignal`);
+    then the node is destroyed, the executor shut down (which lets the node go) and the
+    context shut down, in that order and each even if the one before failed, so that the
     node and its DDS participant are gone before ``main()`` returns. A second signal acts
     as if none were caught. A bad parameter or configuration ends the process with exit
     code 2 and a one-line message, ``<program>: error: ...``, never a traceback.
@@ -327,9 +328,13 @@ def run_node(factory: Callable[[], Node], args: Sequence[str] | None, program: s
     except KeyboardInterrupt:  # a second SIGINT
         code = getattr(node, "exit_code", 0) if node is not None else 0
     finally:
-        if node is not None:
-            node.destroy_node()  # the world stops its tick thread, writes its results
-        if executor is not None:
-            executor.shutdown()  # it holds the node: only now is the node destroyed
-        rclpy.try_shutdown()
+        try:
+            if node is not None:
+                node.destroy_node()  # the world stops its tick thread, writes its results
+        finally:
+            try:
+                if executor is not None:
+                    executor.shutdown()  # it holds the node: only now is the node destroyed
+            finally:
+                rclpy.try_shutdown()
     return code
