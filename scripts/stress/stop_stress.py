@@ -28,7 +28,7 @@ from pathlib import Path
 from typing import Any
 
 from wolfhunt_ros.core.config import default_scenario_path
-from wolfhunt_ros.graph.topics import brain_params, hunter_remaps
+from wolfhunt_ros.graph.topics import brain_args, hunter_remap_args
 from wolfhunt_ros.launch.demo import DEFAULT_ENV
 from wolfhunt_ros.launch.supervisor import Supervisor
 
@@ -50,15 +50,14 @@ def one_graph(folder: Path, iterations: int) -> dict[str, Any]:
     env = {**DEFAULT_ENV, **os.environ, "ROS_LOG_DIR": str(folder / "ros")}
     supervisor = Supervisor(logs, env)
     common = ["--ros-args", "-p", f"config:={config}"]
-    brains = [*common, *(a for k, v in brain_params(True).items() for a in ("-p", f"{k}:={v}"))]
+    brains = [*common, *brain_args(True)]
     trace = folder / "trace.jsonl"
     supervisor.start("world", "wolfhunt_ros.nodes.world", [
         *common, "-p", "mode:=lockstep", "-p", f"trace_path:={trace}"])
     supervisor.start("coordinator", "wolfhunt_ros.nodes.coordinator", brains)
     for robot in ROBOTS:
-        supervisor.start(robot, "wolfhunt_ros.nodes.hunter", [
-            *brains, "-r", f"__ns:=/{robot}",
-            *(a for r in hunter_remaps(True) for a in ("-r", r))])
+        supervisor.start(robot, "wolfhunt_ros.nodes.hunter",
+                         [*brains, "-r", f"__ns:=/{robot}", *hunter_remap_args(True)])
     partial = trace.with_name(trace.name + ".partial")
     deadline = time.monotonic() + START_SEC
     started = False

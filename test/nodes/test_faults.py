@@ -37,8 +37,8 @@ from wolfhunt_ros.graph.topics import (
     SCENARIO,
     STATUS,
     STEP,
-    brain_params,
-    hunter_remaps,
+    brain_args,
+    hunter_remap_args,
 )
 from wolfhunt_ros.launch.demo import DEFAULT_ENV
 from wolfhunt_ros.launch.supervisor import Supervisor
@@ -116,9 +116,8 @@ class Graph:
         self.common = ["--ros-args", "-p", f"config:={config}"]
         lockstep = mode == "lockstep"
         self.mode = ["-p", f"mode:={mode}"]
-        self.brains = [*self.common, *(a for k, v in brain_params(lockstep).items()
-                                       for a in ("-p", f"{k}:={v}"))]
-        self.remaps = [a for r in hunter_remaps(lockstep) for a in ("-r", r)]
+        self.brains = [*self.common, *brain_args(lockstep)]
+        self.remaps = hunter_remap_args(lockstep)
         self.executor = executor
         node = ros_node("watcher")
         self.watcher = Watcher(node)

@@ -34,7 +34,7 @@ from wolfhunt_ros.graph.topics import (
     STATUS,
     STEP,
     brain_params,
-    hunter_remaps,
+    hunter_remap_args,
 )
 from wolfhunt_ros.graph.validate import step_problem
 from wolfhunt_ros.nodes.hunter import HunterNode
@@ -246,7 +246,7 @@ def test_a_second_hunter_for_one_robot_is_named(ros_context, tmp_path):
     twin = HunterNode(context=ros_context, namespace="robot_1", parameter_overrides=[
         Parameter(name, value=value) for name, value in
         {"config": str(default_scenario_path()), "seed": SEED, **brain_params(True)}.items()],
-        cli_args=["--ros-args", *(a for r in hunter_remaps(True) for a in ("-r", r))])
+        cli_args=["--ros-args", *hunter_remap_args(True)])
     executor = SingleThreadedExecutor(context=ros_context)
     try:
         graph.add_to(executor)

@@ -24,7 +24,7 @@ from wolfhunt_ros.graph.topics import (
     ROBOT_ODOM,
     STEP,
     brain_params,
-    hunter_remaps,
+    hunter_remap_args,
 )
 from wolfhunt_ros.graph.validate import (
     decision_problem,
@@ -193,7 +193,7 @@ class FakeLockstepWorld:
         params = brain_params(lockstep=True)
         self.hunter = HunterNode(context=ros_context, namespace="robot_1", parameter_overrides=[
             Parameter(name, value=value) for name, value in params.items()],
-            cli_args=["--ros-args", "-r", *hunter_remaps(lockstep=True)])
+            cli_args=["--ros-args", *hunter_remap_args(lockstep=True)])
         self.node = ros_node("fake_world")
         self.odom = [self.node.create_publisher(Odometry, ROBOT_ODOM.of(n), STREAM_QOS)
                      for n in NAMES]

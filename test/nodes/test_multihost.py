@@ -25,7 +25,7 @@ from ros_testing import ISOLATION_ENV, reserved_domain_id
 from wolfhunt_ros.core.config import default_scenario_path, load_scenario
 from wolfhunt_ros.core.engine import run
 from wolfhunt_ros.core.io import read_jsonl
-from wolfhunt_ros.graph.topics import brain_params, hunter_remaps
+from wolfhunt_ros.graph.topics import brain_args, hunter_remap_args
 
 #: Bounded waits, generous for a loaded 2-core machine.
 WAIT_SEC = 90.0
@@ -48,8 +48,8 @@ def test_a_lockstep_team_across_three_hosts_reproduces_the_core(hosts, tmp_path)
     config = default_scenario_path()
     trace = tmp_path / "trace.jsonl"
     common = ["--ros-args", "-p", f"config:={config}"]
-    brains = [*common, *(a for k, v in brain_params(True).items() for a in ("-p", f"{k}:={v}"))]
-    remaps = [a for r in hunter_remaps(True) for a in ("-r", r)]
+    brains = [*common, *brain_args(True)]
+    remaps = hunter_remap_args(True)
     arguments = {
         "world": ("world", [*common, "-p", "mode:=lockstep", "-p", f"trace_path:={trace}"]),
         "coordinator": ("coordinator", brains),

@@ -190,3 +190,14 @@ def brain_params(lockstep: bool) -> dict[str, str]:
 def hunter_remaps(lockstep: bool) -> list[str]:
     """A hunter's remapping of its own pose topic (``pose:=odom`` in lockstep)."""
     return [f"{ROBOT_POSE.leaf}:={ROBOT_ODOM.leaf}"] if lockstep else []
+
+
+def brain_args(lockstep: bool) -> list[str]:
+    """:func:`brain_params` on a command line (after ``--ros-args``): ``-p name:=value`` each."""
+    return [a for name, value in brain_params(lockstep).items()
+            for a in ("-p", f"{name}:={value}")]
+
+
+def hunter_remap_args(lockstep: bool) -> list[str]:
+    """:func:`hunter_remaps` on a command line (after ``--ros-args``): ``-r from:=to`` each."""
+    return [a for remap in hunter_remaps(lockstep) for a in ("-r", remap)]

@@ -57,7 +57,7 @@ from ..core.config import (
 )
 from ..core.io import write_json
 from ..core.scenario import FOREIGN_POLICIES, GraphParams, Scenario
-from ..graph.topics import TARGET_CMD_VEL, brain_params, graph_topics, hunter_remaps
+from ..graph.topics import TARGET_CMD_VEL, brain_args, graph_topics, hunter_remap_args
 from ..tools.view import SERVING
 from ..tools.view_layout import layout
 from .picture import Picture
@@ -414,8 +414,7 @@ def _start_graph(supervisor: Supervisor, args: argparse.Namespace, scenario: Sce
     """
     common = ["--ros-args", "-p", f"config:={out / 'scenario.yaml'}"]
     lockstep = not (args.realtime or args.no_world)
-    brains = [*common, *(a for name, value in brain_params(lockstep).items()
-                         for a in ("-p", f"{name}:={value}"))]
+    brains = [*common, *brain_args(lockstep)]
     teleop = args.prey == TELEOP
     record = not args.no_record
     if record and args.no_world:
@@ -434,10 +433,9 @@ def _start_graph(supervisor: Supervisor, args: argparse.Namespace, scenario: Sce
             "-p", f"trace_path:={out / 'trace.jsonl'}", *wait])
     end = ["-p", f"end_path:={out / 'end.json'}"] if args.no_world else []
     supervisor.start("coordinator", "wolfhunt_ros.nodes.coordinator", [*brains, *end])
-    remaps = [a for r in hunter_remaps(lockstep) for a in ("-r", r)]
     for robot in scenario.robot_names:
         supervisor.start(robot, "wolfhunt_ros.nodes.hunter",
-                         [*brains, "-r", f"__ns:=/{robot}", *remaps])
+                         [*brains, "-r", f"__ns:=/{robot}", *hunter_remap_args(lockstep)])
 
 
 if __name__ == "__main__":
