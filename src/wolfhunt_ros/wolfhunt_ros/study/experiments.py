@@ -56,10 +56,10 @@ from ..core.io import write_json
 from ..core.scenario import Scenario
 from ..core.strategy import STRATEGIES
 from ..core.trace import TraceRecord
-from . import open_field
 from .cluster import CHUNK, ClusterBackend, WorkerCodeMismatch
 from .figures import write_figures
 from .open_field import OpenFieldWatch
+from .open_field import bound as open_field_bound
 from .outcomes import (
     aggregate,
     failure_kind,
@@ -104,6 +104,7 @@ def flush(target: tuple[float, float], scenario: Scenario) -> bool:
 def run_job(job: Job) -> RunRow:
     """Run one job; its row."""
     scenario = dataclasses.replace(job.scenario, strategy=job.strategy)
+    # An open-field job (it has a start kind) is watched for the prey leaving the hull.
     watch = OpenFieldWatch(scenario) if job.start is not None else None
     result = run(scenario, job.seed, watch)
     summary = result.summary
@@ -132,7 +133,7 @@ def run_job(job: Job) -> RunRow:
         if one_prey else None,
         escaped=None if watch is None else watch.escaped,
         left_hull=None if watch is None else watch.left_hull,
-        capture_bound=None if job.start is None else open_field.bound(scenario, job.start),
+        capture_bound=None if job.start is None else open_field_bound(scenario, job.start),
         point=dict(job.point))
 
 
