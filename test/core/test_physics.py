@@ -16,9 +16,12 @@ from wolfhunt_ros.core.config import (
     scenario_to_dict,
     with_drive,
     with_engine,
+    with_fields,
+    with_sensing,
 )
 from wolfhunt_ros.core.engine import run
-from wolfhunt_ros.core.physics import Kinematic, Mujoco, engine_of
+from wolfhunt_ros.core.hunter import hunters_apf
+from wolfhunt_ros.core.physics import Kinematic, Mujoco, engine_of, response_steps
 from wolfhunt_ros.core.scenario import Obstacle, RobotSpec, TargetSpec
 
 PAPER = load_scenario(default_scenario_path())
@@ -135,3 +138,28 @@ def test_a_wheeled_body_brakes_no_faster_than_its_grip_allows():
     world = scenario.world
     slide = float(positions[0, 1] - moving[0, 1])
     assert 4.0 / (2.0 * world.friction * world.gravity) <= slide < 0.2
+
+
+@pytest.mark.parametrize("drive, world, steps", [
+    # diff_drive: a_b = min(mu g, 2 tau / (r m)) = min(1.2 x 18.7, 2 x 1.26 / (0.063 x 1.1))
+    # = min(22.44, 36.36) = 22.44; v_max / (2 a_b dt) = 2 / (2 x 22.44 x 0.1) = 0.446 -> 1.
+    ("diff_drive", {}, 1),
+    # a grip of 0.4: a_b = 7.48, 2 / 1.496 = 1.337 -> 2.
+    ("diff_drive", {"world.friction": 0.4}, 2),
+    # holonomic: a_b = F / m = 40, 2 / 8 = 0.25 -> 1; a force of 5: 2 / (2 x 5 x 0.1) = 2.
+    ("holonomic", {}, 1),
+    ("holonomic", {"world.base_force": 5.0}, 2),
+])
+def test_e2_a_body_of_mass_answers_late_by_whole_steps(drive, world, steps):
+    scenario = with_fields(with_engine(with_drive(PAPER, drive), "mujoco"), world)
+    assert response_steps(scenario) == steps
+    assert response_steps(with_engine(scenario, "kinematic")) == 0
+
+
+def test_the_guard_counts_the_bodys_steps_with_the_poses_age():
+    # Eq. S6 with E2: f / (1 + s + lag + r); f = 0.5, r = 1 on the default body.
+    bodies = with_engine(with_drive(PAPER, "diff_drive"), "mujoco")
+    assert hunters_apf(bodies).clearance_step == 0.5 / 2
+    late = with_sensing(bodies, {"pose_delay": 0.1})  # s = 1
+    assert hunters_apf(late, lag=1).clearance_step == 0.5 / 4
+    assert hunters_apf(with_engine(late, "kinematic"), lag=1).clearance_step == 0.5 / 3

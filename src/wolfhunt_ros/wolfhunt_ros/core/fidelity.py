@@ -39,7 +39,9 @@ class EngineParams:
         "point robots; diff_drive an exact unicycle); mujoco: each robot is a rigid body "
         "with mass in the MuJoCo physics engine, driven through force-limited actuators "
         "(diff_drive: two wheels with friction on the floor and a caster; holonomic: a "
-        "planar base), colliding with the obstacles, the walls and the other robots",
+        "planar base), colliding with the obstacles, the walls and the other robots; on "
+        "mujoco the hunters' clearance guard also counts the control steps a body slides on "
+        "past its command, from its mass, grip and force limits (docs/physics.md)",
         why="the paper's model, and the fastest",
     )
     timestep: float = param(

@@ -42,7 +42,7 @@ def hull_spacing(scenario: Scenario, apf: ApfParams) -> float:
     A body diameter, plus the larger of the robots' influence distance (eq. 19) and the gap
     ``2 v_max Δt / f`` under which the clearance guard caps a robot below ``v_max``
     (``v <= f g / (2 Δt)``, ``f`` the ``clearance_step`` of ``apf``, the parameters the
-    hunter runs: eq. S6 divides it for late poses).
+    hunter runs: eq. S6 divides it for late poses and for a body of mass).
     """
     robot, dt = scenario.robot, scenario.control_period
     return 2.0 * robot.radius + max(apf.robot_influence,

@@ -23,13 +23,25 @@ from .assignment import lead_target
 from .drive import drive_of
 from .geometry import obstacle_array
 from .hull import STANDOFF_FRACTION, BearingKeeper, hull_spacing, hull_target
+from .physics import response_steps
 from .rng import DecisionStream
-from .scenario import Scenario
+from .scenario import ApfParams, Scenario
 from .sensing import guarded_apf
 from .strategy import STRATEGIES
 from .types import Array, Point
 from .voronoi import squeeze_point
 from .wsa import Behaviour, Decision, RoleState, decide
+
+
+def hunters_apf(scenario: Scenario, lag: int = 0) -> ApfParams:
+    """The APF the hunters run: its guard's fraction divided for ``lag`` and the body.
+
+    Eq. S6 of :mod:`~wolfhunt_ros.core.sensing` with the poses' age, ``lag`` steps more
+    and the steps a body of mass slides on past its command (eq. E2 of
+    :mod:`~wolfhunt_ros.core.physics`).
+    """
+    return guarded_apf(scenario.apf, scenario.sensing, scenario.control_period,
+                       lag + response_steps(scenario))
 
 
 def command_velocity(scenario: Scenario, positions: Array, virtual_targets: Array,
@@ -49,10 +61,11 @@ def command_velocity(scenario: Scenario, positions: Array, virtual_targets: Arra
     rows' ``previous`` commands (what each robot was sent last), each command changes by
     at most ``robot.max_accel`` times the control period (eqs. D5-D6 of
     :mod:`~wolfhunt_ros.core.drive`). The clearance guard's fraction is divided by how late
-    the poses may be, ``lag`` steps more (eqs. S5-S6 of :mod:`~wolfhunt_ros.core.sensing`).
+    the poses may be, ``lag`` steps more, and by how late a body answers
+    (:func:`hunters_apf`).
     """
     robot = scenario.robot
-    apf = guarded_apf(scenario.apf, scenario.sensing, scenario.control_period, lag)
+    apf = hunters_apf(scenario, lag)
     drive = drive_of(scenario)
     repulsion = STRATEGIES[scenario.strategy].repulsion
     max_change = robot.max_accel * scenario.control_period
@@ -124,8 +137,7 @@ class HunterBrain:
         self._keeper = None if self._strategy.targeting != "hull" else BearingKeeper(
             scenario.robot.max_speed * scenario.control_period,
             STANDOFF_FRACTION * scenario.capture.radius,
-            hull_spacing(scenario, guarded_apf(scenario.apf, scenario.sensing,
-                                               scenario.control_period, lag)))
+            hull_spacing(scenario, hunters_apf(scenario, lag)))
 
     def decide(self, iteration: int, positions: Array, target: Point,
                roles: RoleState) -> Decision:

@@ -35,6 +35,19 @@ limits. The simulation is
 deterministic: the same commands give the same poses, bit for bit, so the lockstep graph
 on MuJoCo reproduces ``wolfhunt-sim --engine mujoco``. MuJoCo is imported only when the
 engine is asked for.
+
+**A body answers late.** A kinematic robot takes each command at once. A body of mass told
+to slow from ``u`` to rest slides on ``u² / (2 a_b)`` at best, ``a_b`` its largest
+deceleration: the grip's ``μ g`` or what the wheels' torque gives the whole mass,
+``2 τ / (r m)``, whichever is less (``diff_drive``), or ``F / m`` (``holonomic``). That is
+``u / (2 a_b dt)`` control steps more at its old speed, so the clearance guard, which lets
+a step cover a fraction of the clearance its command answers, counts
+
+    r = ⌈v_max / (2 a_b dt)⌉  (mujoco),   r = 0  (kinematic)            (E2)
+
+steps more, as it counts late poses (eq. S6 of :mod:`~wolfhunt_ros.core.sensing`). At the
+defaults ``r = 1``: the wheeled body's ``a_b`` is its grip's 22.4 units/s² (it measured
+14.4, its servos' proportional band included: still under one step).
 """
 
 from __future__ import annotations
@@ -58,6 +71,20 @@ CASTER_RADIUS = 0.02
 
 WHEEL_MASS_SHARE = 0.05
 """Each wheel's mass, as a share of the robot's."""
+
+
+def response_steps(scenario: Scenario) -> int:
+    """Eq. E2: the control steps the clearance guard adds for a body of mass (0: kinematic)."""
+    if scenario.world.engine != MUJOCO:
+        return 0
+    params, robot = scenario.world, scenario.robot
+    if drive_of(scenario).has_heading:
+        whole_mass = params.mass * (1.0 + 2.0 * WHEEL_MASS_SHARE)
+        deceleration = min(params.friction * params.gravity,
+                           2.0 * params.wheel_torque / (params.wheel_radius * whole_mass))
+    else:
+        deceleration = params.base_force / params.mass
+    return math.ceil(robot.max_speed / (2.0 * deceleration * scenario.control_period) - 1e-9)
 
 
 class Engine:

@@ -41,12 +41,14 @@ fraction among them:
     f' = f / (1 + s)                                                   (S6)
 
 so that the ``1 + s`` steps a sample's clearance governs take at most ``f`` of it between
-them, as one step takes of an exact pose's. A real-time hunter adds one step to ``s``: the
-world applies its command at the tick after the poses it answers. It is a rule, measured
-rather than proved: a run of losses longer than the mean is not covered, nor is noise (a
-noisy clearance may be over-estimated; the robustness page measures both). The hunters
-read ``pose_delay`` and ``pose_drop`` from the config, as a team configures its
-localization's latency, never the poses' truth.
+them, as one step takes of an exact pose's. A real-time hunter adds one step to ``s`` (the
+world applies its command at the tick after the poses it answers), and on MuJoCo every
+hunter adds the steps a body slides on past its command (eq. E2 of
+:mod:`~wolfhunt_ros.core.physics`). It is a rule, measured rather than proved: a run of
+losses longer than the mean is not covered, nor is noise (a noisy clearance may be
+over-estimated; the robustness page measures both). The hunters read ``pose_delay`` and
+``pose_drop`` from the config, as a team configures its localization's latency, never the
+poses' truth.
 
 **Determinism.** The draws come from the run's seed, from a stream of their own
 (:func:`~wolfhunt_ros.core.rng.agent_generator` of ``"sensing"``), in a fixed order at
