@@ -6,6 +6,7 @@ import os
 import re
 import signal
 import subprocess
+import sys
 import time
 from pathlib import Path
 
@@ -15,6 +16,17 @@ STEPS = Path(__file__).resolve().parents[2] / "scripts" / "setup_steps.sh"
 def step_script(tmp_path, command):
     return (f'set -euo pipefail; REPO={tmp_path}; LOGS={tmp_path}/logs; mkdir -p "$LOGS"; '
             f'WOLFHUNT_SETUP_PROGRESS_SEC=1; source {STEPS}; run_logged step {command}')
+
+
+def with_default_sigint(argv):
+    """``argv`` started with SIGINT at its default, as a terminal's shell has it.
+
+    A process that ignores SIGINT (a suite started in the background of a shell without job
+    control) passes that on, and bash can then neither trap nor take it.
+    """
+    return [sys.executable, "-c", "import os, signal, sys; "
+            "signal.signal(signal.SIGINT, signal.SIG_DFL); os.execvp(sys.argv[1], sys.argv[1:])",
+            *argv]
 
 
 def run_step(tmp_path, command):
@@ -41,7 +53,8 @@ def test_a_failed_step_shows_its_log_and_stops(tmp_path):
 def test_ctrl_c_stops_the_step_with_the_set_up(tmp_path):
     marker = tmp_path / "step.pid"
     setup = subprocess.Popen(
-        ["bash", "-c", step_script(tmp_path, f"bash -c 'echo $$ > {marker}; exec sleep 300'")],
+        with_default_sigint(["bash", "-c", step_script(
+            tmp_path, f"bash -c 'echo $$ > {marker}; exec sleep 300'")]),
         stdout=subprocess.PIPE, text=True, start_new_session=True)
     try:
         assert setup.stdout.readline().startswith("setup: step (log: ")
