@@ -146,6 +146,9 @@ def test_a_wheeled_body_brakes_no_faster_than_its_grip_allows():
     ("diff_drive", {}, 1),
     # a grip of 0.4: a_b = 7.48, 2 / 1.496 = 1.337 -> 2.
     ("diff_drive", {"world.friction": 0.4}, 2),
+    # a torque of 0.33: a_b = 2 x 0.33 / (0.063 x 1.1) = 9.524 (the wheels' mass counts; on
+    # the body's alone, 10.48 and 0.955 -> 1), 2 / 1.905 = 1.05 -> 2.
+    ("diff_drive", {"world.wheel_torque": 0.33}, 2),
     # holonomic: a_b = F / m = 40, 2 / 8 = 0.25 -> 1; a force of 5: 2 / (2 x 5 x 0.1) = 2.
     ("holonomic", {}, 1),
     ("holonomic", {"world.base_force": 5.0}, 2),
@@ -157,7 +160,7 @@ def test_e2_a_body_of_mass_answers_late_by_whole_steps(drive, world, steps):
 
 
 def test_the_guard_counts_the_bodys_steps_with_the_poses_age():
-    # Eq. S6 with E2: f / (1 + s + lag + r); f = 0.5, r = 1 on the default body.
+    # Eq. S6 with E2: f / (1 + s + lag + k); f = 0.5, k = 1 on the default body.
     bodies = with_engine(with_drive(PAPER, "diff_drive"), "mujoco")
     assert hunters_apf(bodies).clearance_step == 0.5 / 2
     late = with_sensing(bodies, {"pose_delay": 0.1})  # s = 1

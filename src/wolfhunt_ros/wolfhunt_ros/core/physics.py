@@ -37,17 +37,19 @@ on MuJoCo reproduces ``wolfhunt-sim --engine mujoco``. MuJoCo is imported only w
 engine is asked for.
 
 **A body answers late.** A kinematic robot takes each command at once. A body of mass told
-to slow from ``u`` to rest slides on ``u² / (2 a_b)`` at best, ``a_b`` its largest
-deceleration: the grip's ``μ g`` or what the wheels' torque gives the whole mass,
-``2 τ / (r m)``, whichever is less (``diff_drive``), or ``F / m`` (``holonomic``). That is
-``u / (2 a_b dt)`` control steps more at its old speed, so the clearance guard, which lets
-a step cover a fraction of the clearance its command answers, counts
+to slow from ``u`` to rest slides on at least ``u² / (2 a_b)``, ``a_b`` its largest
+deceleration: the grip's ``μ g`` or what the wheels' torque gives the whole mass with its
+wheels, ``2 τ / (r m)``, whichever is less (``diff_drive``), or ``F / m`` (``holonomic``).
+That is at least ``u / (2 a_b dt)`` control steps more at its old speed, so the clearance
+guard, which lets a step cover a fraction of the clearance its command answers, counts
 
-    r = ⌈v_max / (2 a_b dt)⌉  (mujoco),   r = 0  (kinematic)            (E2)
+    k = ⌈v_max / (2 a_b dt)⌉  (mujoco),   k = 0  (kinematic)            (E2)
 
-steps more, as it counts late poses (eq. S6 of :mod:`~wolfhunt_ros.core.sensing`). At the
-defaults ``r = 1``: the wheeled body's ``a_b`` is its grip's 22.4 units/s² (it measured
-14.4, its servos' proportional band included: still under one step).
+steps more, as it counts late poses (eq. S6 of :mod:`~wolfhunt_ros.core.sensing`). It is a
+floor: a body that brakes worse than ``a_b`` needs more. At the defaults ``k = 1``, and the
+bodies' measured braking rounds to it too: the wheeled body's ``a_b`` is its grip's 22.4
+units/s² (0.446 steps); it measured 14.4 (0.69 steps), its wheels hopping off the floor
+under full braking torque.
 """
 
 from __future__ import annotations
