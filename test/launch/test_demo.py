@@ -18,7 +18,12 @@ from PIL import Image
 
 from ros_testing import processes_mentioning, reserved_domain_id, stop_demo, two_prey_config
 from wolfhunt_msgs.msg import HuntStatus
-from wolfhunt_ros.core.config import default_scenario_path, load_scenario, with_hunt_overrides
+from wolfhunt_ros.core.config import (
+    default_scenario_path,
+    load_scenario,
+    with_hunt_overrides,
+    with_sensing,
+)
 from wolfhunt_ros.core.engine import run
 from wolfhunt_ros.core.io import read_jsonl
 from wolfhunt_ros.core.prey import prey_name
@@ -146,6 +151,26 @@ def test_a_diff_drive_demo_reproduces_the_core_and_its_bag_the_headings(tmp_path
     assert trace_from_bag(out / "bag") == expected.trace  # headings from the quaternions
     assert "the whole run" in output
     assert (out / "hunt.png").is_file()
+
+
+def test_a_demo_with_imperfect_poses_passes_its_bag_check(tmp_path, config, monkeypatch,
+                                                         capsys):
+    # The bag holds the poses the team was sent, the trace the truth: the bag must still
+    # rebuild every step and decision, and the run exit 0.
+    out = tmp_path / "run"
+    sensing = {"pose_noise": 0.05, "pose_delay": 0.1, "pose_drop": 0.1}
+    with reserved_domain_id() as domain_id:
+        monkeypatch.setenv("ROS_DOMAIN_ID", str(domain_id))
+        code = launcher.main(["--config", str(config), "--seed", "1", "--out", str(out),
+                              "--no-plot", "--timeout", str(RUN_TIMEOUT_SEC),
+                              "--pose-noise", "0.05", "--pose-delay", "0.1",
+                              "--pose-drop", "0.1"])
+    output = capsys.readouterr().out
+    assert code == 0, output
+    assert "the whole run (with the poses the team was sent: sensing is on)" in output
+    expected = run(with_sensing(load_scenario(config), sensing), 1)
+    assert read_jsonl(out / "trace.jsonl") == expected.trace
+    assert trace_from_bag(out / "bag") != expected.trace  # the bag's poses are not the truth
 
 
 def test_a_real_time_demo_is_recorded_and_drawn_from_its_bag(tmp_path, config, monkeypatch,

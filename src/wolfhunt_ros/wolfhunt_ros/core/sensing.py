@@ -83,6 +83,13 @@ def delay_steps(pose_delay: float, control_period: float) -> int:
     return max(0, math.ceil(pose_delay / control_period - 1e-9))
 
 
+def exact_poses(scenario: Scenario) -> bool:
+    """Whether the team is given the true poses, at once and every one (the paper's)."""
+    params = scenario.sensing
+    return (params.pose_noise == 0.0 and params.yaw_noise == 0.0 and params.pose_drop == 0.0
+            and delay_steps(params.pose_delay, scenario.control_period) == 0)
+
+
 def stale_steps(params: SensingParams, control_period: float) -> int:
     """Eq. S5: the control steps a pose the hunters use may be old."""
     losses = math.ceil(params.pose_drop / (1.0 - params.pose_drop)) if params.pose_drop else 0
@@ -137,9 +144,7 @@ class Sensing:
 
     def __init__(self, scenario: Scenario, seed: int) -> None:
         params = scenario.sensing
-        self.ideal = (params.pose_noise == 0.0 and params.yaw_noise == 0.0
-                      and params.pose_drop == 0.0
-                      and delay_steps(params.pose_delay, scenario.control_period) == 0)
+        self.ideal = exact_poses(scenario)
         self._params = params
         self._workspace = scenario.workspace
         self._generator = agent_generator(seed, STREAM)

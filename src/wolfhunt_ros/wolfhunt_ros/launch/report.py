@@ -17,10 +17,12 @@ from typing import Any
 
 from ..cli import EXIT_INCOMPLETE, counted, result_line
 from ..core.io import read_jsonl
+from ..core.sensing import exact_poses
 from ..core.summary import Summary
+from ..core.trace import TraceLine
 from ..graph.watch import full_name
 from ..tools.bagfile import BagError, counts_in, opened_bag
-from ..tools.bagtrace import trace_in
+from ..tools.bagtrace import bag_scenario, trace_in
 from .picture import Picture
 from .supervisor import ExitPolicy
 
@@ -101,21 +103,43 @@ def report_outages(outages: list[dict[str, Any]], policy: ExitPolicy) -> None:
 def report_bag(path: Path, trace_path: Path | None) -> bool:
     """Say whether the run's bag is complete and what it holds; tell whether it is.
 
-    With ``trace_path``, the bag must also rebuild that trace exactly.
+    With ``trace_path``, the bag must also rebuild that trace: exactly, or, when the
+    scenario's sensing is on, but for the poses (the bag holds those the team was sent, the
+    trace the truth), every step and decision.
     """
+    whole = ""
     try:
         with opened_bag(path) as reader:  # opening a bag takes long: once for both
             counts = counts_in(reader)
-            if trace_path is not None and trace_in(reader) != read_jsonl(trace_path):
-                raise BagError(f"{path} does not hold the whole run: the trace it rebuilds "
-                               f"differs from {trace_path.name} (messages were lost)")
+            if trace_path is not None:
+                exact = exact_poses(bag_scenario(reader))
+                rebuilt, written = trace_in(reader), read_jsonl(trace_path)
+                if not exact:
+                    rebuilt, written = _without_poses(rebuilt), _without_poses(written)
+                if rebuilt != written:
+                    raise BagError(f"{path} does not hold the whole run: the trace it "
+                                   f"rebuilds differs from {trace_path.name} (messages were "
+                                   "lost)")
+                whole = ", the whole run" + ("" if exact else " (with the poses the team was "
+                                             "sent: sensing is on)")
     except BagError as exc:
         print(f"run_demo: bag: {exc}", file=sys.stderr)
         return False
     print(f"run_demo: bag: {counted(sum(counts.values()), 'message')} on "
-          f"{counted(len(counts), 'topic')} in {path}"
-          + (", the whole run" if trace_path is not None else ""))
+          f"{counted(len(counts), 'topic')} in {path}{whole}")
     return True
+
+
+def _without_poses(trace: list[TraceLine]) -> list[TraceLine]:
+    """A trace's lines without the poses: every robot's position and heading, every prey's."""
+    lines = []
+    for line in trace:
+        bare = {key: value for key, value in line.items() if key not in ("target", "targets")}
+        bare["robots"] = {name: {key: value for key, value in robot.items()
+                                 if key not in ("position", "heading")}
+                          for name, robot in line["robots"].items()}
+        lines.append(bare)
+    return lines
 
 
 #: A ROS log line's wall-clock stamp and text: ``[INFO] [1797371906.37] [world]: ...``.

@@ -18,6 +18,7 @@ from ..core.coordinator import reported_packs
 from ..core.drive import drive_of, yaw
 from ..core.packs import Packs, Reported
 from ..core.prey import prey_name
+from ..core.scenario import Scenario
 from ..core.trace import TraceLine, trace_line
 from ..core.wsa import Behaviour, Decision, Role
 from ..graph.topics import (
@@ -62,21 +63,29 @@ def trace_from_bag(path: str | Path) -> list[TraceLine]:
     without one (inactive) holds its position in its last role and pack, as the world
     records it. The robots and prey are the scenario's, from ``/wolfhunt/scenario``; with
     several prey, the iteration each was caught at comes from the last ``/wolfhunt/status``.
+    The poses are those the world published: with the scenario's ``sensing`` on, the noisy,
+    late or kept poses the team was sent, not the truth the world's own trace holds.
     """
     with opened_bag(path) as reader:
         return trace_in(reader)
 
 
-def trace_in(reader: AnyReader) -> list[TraceLine]:
-    """:func:`trace_from_bag` of an open bag."""
+def bag_scenario(reader: AnyReader) -> Scenario:
+    """The scenario an open bag's run was given (its first message on the scenario topic)."""
     path = Path(str(reader.paths[0]))
     scenarios = [m.msg.data for m in bag_messages(reader, [SCENARIO.name])]
     if not scenarios:
         raise BagError(f"{path} holds no scenario on {SCENARIO.name}")
     try:
-        scenario = scenario_from_text(scenarios[0], f"{path}: {SCENARIO.name}")
+        return scenario_from_text(scenarios[0], f"{path}: {SCENARIO.name}")
     except ConfigError as exc:
         raise BagError(str(exc)) from None
+
+
+def trace_in(reader: AnyReader) -> list[TraceLine]:
+    """:func:`trace_from_bag` of an open bag."""
+    path = Path(str(reader.paths[0]))
+    scenario = bag_scenario(reader)
     names, prey_count = scenario.robot_names, len(scenario.target.starts)
     diff_drive = drive_of(scenario).has_heading
     caught = _caught(path, reader, prey_count) if prey_count > 1 else [None]
