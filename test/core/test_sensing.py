@@ -15,6 +15,7 @@ from wolfhunt_ros.core.config import (
     scenario_from_dict,
     scenario_to_dict,
     with_drive,
+    with_sensing,
 )
 from wolfhunt_ros.core.engine import run
 from wolfhunt_ros.core.fidelity import SensingParams
@@ -150,3 +151,14 @@ def test_s6_a_real_time_hunter_counts_the_tick_its_command_waits():
     # With poses a step late too: s = 2.
     assert guarded_apf(PAPER.apf, SensingParams(pose_delay=0.1), 0.1, 1).clearance_step \
         == 0.5 / 3
+
+
+def test_a_heading_noise_on_robots_without_a_heading_is_refused():
+    data = scenario_to_dict(PAPER)  # holonomic
+    data["sensing"] = {"yaw_noise": 0.2}
+    with pytest.raises(ConfigError, match=r"sensing\.yaw_noise: 0\.2 is a heading's noise"):
+        scenario_from_dict(data)
+    with pytest.raises(ConfigError, match=r"--yaw-noise: .*robot\.drive diff_drive"):
+        with_sensing(PAPER, {"yaw_noise": 0.2})
+    assert with_sensing(with_drive(PAPER, "diff_drive"), {"yaw_noise": 0.2}).sensing.yaw_noise \
+        == 0.2

@@ -233,7 +233,8 @@ def test_lockstep_fast_evaders_and_per_step_steering_reproduce_the_core(ros_cont
     assert summary == expected.summary
 
 
-SENSING = {"pose_noise": 0.05, "yaw_noise": 0.05, "pose_delay": 0.1, "pose_drop": 0.1}
+SENSING = {"pose_noise": 0.05, "pose_delay": 0.1, "pose_drop": 0.1}
+"""Noisy, late and lost poses; diff-drive robots add ``yaw_noise`` (holonomic ones have none)."""
 
 
 def reproduces_the_core(context, tmp_path, scenario, seed, **sections):
@@ -256,8 +257,9 @@ def test_lockstep_graph_with_noisy_late_and_lost_poses_reproduces_the_core(ros_c
     # The world publishes what the team sees (eqs. S1-S4); the trace stays the truth's.
     scenario = with_drive(with_hunt_overrides(load_scenario(default_scenario_path()),
                                               strategy, None, None), drive)
+    sensing = {**SENSING, "yaw_noise": 0.05} if drive == "diff_drive" else SENSING
     seen, trace = reproduces_the_core(ros_context, tmp_path, scenario, 3, max_iterations=30,
-                                      sensing=SENSING)
+                                      sensing=sensing)
     ideal = run(dataclasses.replace(seen, sensing=type(scenario.sensing)()), 3)
     assert trace != ideal.trace  # the hunters saw something else than the truth
 

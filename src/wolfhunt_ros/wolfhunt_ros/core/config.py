@@ -33,6 +33,7 @@ from .fidelity import ENGINES, SensingParams
 from .scenario import (
     DIFF_DRIVE,
     DRIVES,
+    HOLONOMIC,
     MAX_ITERATIONS_BOUND,
     PARAM_SECTIONS,
     SEED_BOUND,
@@ -265,6 +266,10 @@ def _check_cross_fields(scenario: Scenario) -> None:
         raise ConfigError("world.timestep", f"{world.timestep!r} s does not divide the "
                           f"control period ({scenario.control_period:g} s) into whole steps",
                           "the control period over a positive integer")
+    if scenario.sensing.yaw_noise > 0.0 and scenario.robot.drive == HOLONOMIC:
+        raise ConfigError("sensing.yaw_noise", f"{scenario.sensing.yaw_noise!r} is a "
+                          "heading's noise, and holonomic robots publish no heading",
+                          "0 with robot.drive holonomic, or robot.drive diff_drive")
     radius = scenario.robot.radius
     if world.track >= 2.0 * radius:
         raise ConfigError("world.track", f"{world.track!r} puts the wheels outside the body "
@@ -325,11 +330,15 @@ def with_sensing(scenario: Scenario, values: Mapping[str, float],
     """
     current = dataclasses.asdict(scenario.sensing)
     try:
-        params = _section(SensingParams, {**current, **values}, "sensing")
+        scenario = dataclasses.replace(scenario, sensing=_section(
+            SensingParams, {**current, **values}, "sensing"))
+        _check_cross_fields(scenario)
     except ConfigError as exc:
-        key = exc.field_path.rpartition(".")[2]
+        section, _, key = exc.field_path.rpartition(".")
+        if section != "sensing":
+            raise
         raise ConfigError(name_of(key), exc.problem, exc.allowed) from None
-    return dataclasses.replace(scenario, sensing=params)
+    return scenario
 
 
 def with_drive(scenario: Scenario, drive: str, name: str = "drive") -> Scenario:

@@ -134,7 +134,7 @@ class SensingParams:
         unit="rad",
         bound=NON_NEGATIVE,
         description="diff_drive: standard deviation of the Gaussian noise on a published "
-        "heading",
+        "heading (refused with holonomic robots, which publish none)",
         why="the paper's exact poses",
     )
     pose_delay: float = param(
