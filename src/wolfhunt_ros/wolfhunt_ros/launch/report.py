@@ -112,8 +112,9 @@ def report_bag(path: Path, trace_path: Path | None) -> bool:
         with opened_bag(path) as reader:  # opening a bag takes long: once for both
             counts = counts_in(reader)
             if trace_path is not None:
-                exact = exact_poses(bag_scenario(reader))
-                rebuilt, written = trace_in(reader), read_jsonl(trace_path)
+                scenario = bag_scenario(reader)
+                exact = exact_poses(scenario)
+                rebuilt, written = trace_in(reader, scenario), read_jsonl(trace_path)
                 if not exact:
                     rebuilt, written = _without_poses(rebuilt), _without_poses(written)
                 if rebuilt != written:

@@ -82,10 +82,11 @@ def bag_scenario(reader: AnyReader) -> Scenario:
         raise BagError(str(exc)) from None
 
 
-def trace_in(reader: AnyReader) -> list[TraceLine]:
-    """:func:`trace_from_bag` of an open bag."""
+def trace_in(reader: AnyReader, scenario: Scenario | None = None) -> list[TraceLine]:
+    """:func:`trace_from_bag` of an open bag (``scenario``: its :func:`bag_scenario`, if read)."""
     path = Path(str(reader.paths[0]))
-    scenario = bag_scenario(reader)
+    if scenario is None:
+        scenario = bag_scenario(reader)
     names, prey_count = scenario.robot_names, len(scenario.target.starts)
     diff_drive = drive_of(scenario).has_heading
     caught = _caught(path, reader, prey_count) if prey_count > 1 else [None]
