@@ -133,11 +133,33 @@ def test_unreadable_and_malformed_files(tmp_path):
     with pytest.raises(ConfigError, match="not valid YAML at line"):
         load_scenario(bad)
     bad.write_text("- 1\n- 2\n")
-    with pytest.raises(ConfigError, match="expected a mapping"):
+    with pytest.raises(ConfigError, match="expected a mapping") as info:
         load_scenario(bad)
+    assert info.value.field_path == str(bad)
+    for empty in ("", "# only a comment\n"):
+        bad.write_text(empty)
+        with pytest.raises(ConfigError, match="is empty") as info:
+            load_scenario(bad)
+        assert info.value.field_path == str(bad)
     bad.write_bytes(b"\x89PNG\r\n\x1a\n\x00")  # a binary file passed by mistake
     with pytest.raises(ConfigError, match=r"is not UTF-8 text \(byte 0 is 0x89\)"):
         load_scenario(bad)
+
+
+@pytest.mark.parametrize(("text", "field", "lines"), [
+    ("seed: 1\nseed: 2\n", "seed", "lines 1 and 2"),
+    ("robot:\n  max_speed: 1\n  mass: 2\n  max_speed: 3\n", "robot.max_speed", "lines 2 and 4"),
+    ("robots:\n  - {name: a, start: [0, 0]}\n  - {name: b, name: c}\n", "robots[1].name",
+     "lines 3 and 3"),
+])
+def test_a_key_given_twice_is_refused_with_its_place(tmp_path, text, field, lines):
+    """YAML's loader keeps the last of two equal keys; the first would be lost silently."""
+    config = tmp_path / "twice.yaml"
+    config.write_text(text)
+    with pytest.raises(ConfigError, match="given twice") as info:
+        load_scenario(config)
+    assert info.value.field_path == field
+    assert lines in info.value.problem
 
 
 def test_the_cli_refuses_a_binary_config_in_one_line(tmp_path, capsys):

@@ -426,12 +426,39 @@ def load_scenario(path: str | Path) -> Scenario:
 def scenario_from_text(text: str, source: str) -> Scenario:
     """Parse and validate a scenario's YAML ``text`` (from ``source``, named in errors)."""
     try:
+        node = yaml.compose(text, Loader=yaml.SafeLoader)
+        if node is not None:
+            _check_unique_keys(node, "")
         data = yaml.safe_load(text)
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
         raise ConfigError(source, f"is not valid YAML{where}", "a YAML mapping") from None
+    if data is None:
+        raise ConfigError(source, "is empty", "a YAML mapping with keys "
+                          + ", ".join(TOP_LEVEL_KEYS))
+    if not isinstance(data, Mapping):
+        raise ConfigError(source, f"expected a mapping, got {data!r}",
+                          "a YAML mapping with keys " + ", ".join(TOP_LEVEL_KEYS))
     return scenario_from_dict(data)
+
+
+def _check_unique_keys(node: yaml.Node, path: str) -> None:
+    """Refuse a key given twice in one mapping (YAML's loader would keep the last)."""
+    if isinstance(node, yaml.MappingNode):
+        seen: dict[str, int] = {}
+        for key_node, value_node in node.value:
+            key = str(key_node.value)
+            where = f"{path}.{key}" if path else key
+            line = key_node.start_mark.line + 1
+            if key in seen:
+                raise ConfigError(where, f"given twice (lines {seen[key]} and {line}): "
+                                  "only the last would count", "each key once")
+            seen[key] = line
+            _check_unique_keys(value_node, where)
+    elif isinstance(node, yaml.SequenceNode):
+        for i, item in enumerate(node.value):
+            _check_unique_keys(item, f"{path}[{i}]")
 
 
 def config_file(name: str) -> Path:
