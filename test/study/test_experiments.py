@@ -16,8 +16,8 @@ from wolfhunt_ros.core.generate import random_scenario
 from wolfhunt_ros.study import experiments, outcomes, presets, report, runs, stats
 from wolfhunt_ros.tools import sim as sim_cli
 
-SMALL = ["--seeds", "3", "--max-iterations", "40", "--strategies", "paper", "pursuit",
-         "no-apf"]
+FEW = ["--max-iterations", "40", "--strategies", "paper", "pursuit", "no-apf"]
+SMALL = ["--seeds", "3", *FEW]
 
 
 def read_rows(folder):
@@ -101,7 +101,7 @@ def test_summary_figures_and_page(small_run):
 
 def test_the_results_are_printed_as_a_table_of_the_summary(tmp_path, capsys):
     out = tmp_path / "out"
-    assert experiments.main(["--out", str(out), "--seeds", "2", "--max-iterations", "40",
+    assert experiments.main(["--out", str(out), "--max-iterations", "40",
                              "--strategies", "paper", "pursuit", "--random", "2",
                              "--robots", "4", "--jobs", "1"]) == 0
     printed = capsys.readouterr().out.splitlines()
@@ -118,7 +118,7 @@ def test_the_results_are_printed_as_a_table_of_the_summary(tmp_path, capsys):
 
 
 def test_results_do_not_depend_on_the_number_of_workers(tmp_path):
-    argv = [*SMALL, "--prey", "evasive", "--prey-speed-ratio", "0.5", "--random", "2",
+    argv = [*FEW, "--prey", "evasive", "--prey-speed-ratio", "0.5", "--random", "2",
             "--robots", "6", "--prey-count", "2"]
     assert experiments.main([*argv, "--out", str(tmp_path / "one"), "--jobs", "1"]) == 0
     assert experiments.main([*argv, "--out", str(tmp_path / "two"), "--jobs", "2"]) == 0
@@ -162,6 +162,7 @@ def test_an_interrupted_experiment_writes_what_it_has_and_says_so(tmp_path, monk
     (["--config", "/nonexistent.yaml"], "cannot be read"),
     (["--obstacles", "5", "2", "--random", "1"], "--obstacles"),
     (["--jobs", "0"], "--jobs: 0 is too small"),
+    (["--random", "3", "--seeds", "50"], "--seeds: given with --random alone"),
     (["--bogus"], "unrecognized arguments"),
 ])
 def test_bad_input_exits_2_with_a_message(tmp_path, capsys, argv, words):

@@ -276,8 +276,9 @@ def _parser() -> argparse.ArgumentParser:
                       help="side of the random scenes' square workspace (default 20)")
     sets.add_argument("--prey-count", type=int, default=1, help="prey per random scene")
     sets.add_argument("--seeds", type=int,
-                      help="seeds per scenario file (default 100); with --preset, the seeds "
-                      "(or random scenes) of every set of the preset instead of its own")
+                      help="seeds per scenario file (default 100; refused with --random alone); "
+                      "with --preset, the seeds (or random scenes) of every set of the "
+                      "preset instead of its own")
     sets.add_argument("--first-seed", type=int, default=0, help="first seed (default 0)")
     sets.add_argument("--prey", choices=PREY_MOTIONS, help="prey motion override")
     sets.add_argument("--prey-speed-ratio", type=float, nargs="+", default=[],
@@ -350,6 +351,10 @@ def specs_from_args(args: argparse.Namespace) -> list[SetSpec]:
     if not 0 < args.obstacle_radius[0] <= args.obstacle_radius[1]:
         raise ConfigError("--obstacle-radius", f"{args.obstacle_radius} is not a range",
                           "0 < LOW <= HIGH")
+    if args.seeds is not None and args.random and not args.config:
+        raise ConfigError("--seeds", "given with --random alone: a random scene runs once, "
+                          "with the scene's seed", "--random N for N scenes per robot "
+                          "count, or --seeds with --config FILE ...")
     if args.prey_speed_ratio and args.prey in (None, "random"):
         raise ConfigError("--prey-speed-ratio", "given without a prey that flees",
                           "--prey evasive|maxmin|voronoi|gap --prey-speed-ratio R [R ...]")
