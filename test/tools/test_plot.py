@@ -135,10 +135,12 @@ def test_a_folder_without_a_bag_or_trace_is_bad_input(tmp_path, capsys):
     assert "is not a rosbag2 bag" in capsys.readouterr().err
 
 
-def test_a_summary_given_as_the_trace_is_named_so(tmp_path, capsys):
+@pytest.mark.parametrize("scenario_beside", [True, False])
+def test_a_summary_given_as_the_trace_is_named_so(tmp_path, capsys, scenario_beside):
     (tmp_path / "summary.json").write_text(json.dumps({"captured": True, "iterations": 3},
                                                       indent=2))
-    shutil.copy(default_scenario_path(), tmp_path / "scenario.yaml")
+    if scenario_beside:
+        shutil.copy(default_scenario_path(), tmp_path / "scenario.yaml")
     assert plot.main([str(tmp_path / "summary.json")]) == 2
     err = capsys.readouterr().err
     assert "is a run's summary, not its trace" in err and "trace.jsonl" in err

@@ -427,6 +427,10 @@ def load_input(path: Path, config: str | None) -> tuple[Hunt, Scenario, Path, in
         if not path.is_file():
             raise ConfigError("INPUT", f"{path} does not exist",
                               "a bag folder, a trace (.jsonl) or a run folder")
+        if _is_summary(path):
+            raise ConfigError("INPUT", f"{path} is a run's summary, not its trace",
+                              f"the trace beside it, {path.parent / 'trace.jsonl'}, or "
+                              "the run folder")
         beside = path.parent / "scenario.yaml"
         if config is None and not beside.is_file():
             raise ConfigError("--config", f"no scenario.yaml beside {path}",
@@ -438,10 +442,6 @@ def load_input(path: Path, config: str | None) -> tuple[Hunt, Scenario, Path, in
         try:
             trace = read_jsonl(path)
         except (OSError, ValueError) as exc:
-            if _is_summary(path):
-                raise ConfigError("INPUT", f"{path} is a run's summary, not its trace",
-                                  f"the trace beside it, {path.parent / 'trace.jsonl'}, or "
-                                  "the run folder") from None
             raise ConfigError("INPUT", f"{path} is not a readable trace ({exc})",
                               "a trace of wolfhunt-sim --trace or run_demo.sh") from None
     try:
