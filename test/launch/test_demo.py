@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import argparse
 import json
 import os
 import shutil
@@ -214,6 +215,16 @@ def test_demo_refuses_teleop_with_several_prey(tmp_path, capsys):
     assert capsys.readouterr().err == ("run_demo: error: --prey: teleop drives one prey, and "
                                        "the config has 2; allowed: random, evasive, maxmin, "
                                        "voronoi, gap\n")
+
+
+@pytest.mark.parametrize(("prey", "realtime", "no_world", "warned"), [
+    ("teleop", False, False, True), ("teleop", True, False, False),
+    ("teleop", False, True, False), ("evasive", False, False, False)])
+def test_demo_warns_that_a_keyboard_prey_wants_real_time(prey, realtime, no_world, warned):
+    args = argparse.Namespace(prey=prey, realtime=realtime, no_world=no_world)
+    text = launcher.caveat(args)
+    assert (text is not None) == warned
+    assert text is None or ("--prey teleop in lockstep" in text and "--realtime" in text)
 
 
 def test_demo_help_lists_the_strategies_with_their_descriptions(capsys):

@@ -175,6 +175,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     env = {**DEFAULT_ENV, **os.environ, "ROS_LOG_DIR": str(out / "logs" / "ros")}
     supervisor = Supervisor(out / "logs", env, fork=may_fork())
     print(_banner(args, scenario, out, env.get("ROS_DOMAIN_ID", "0")), flush=True)
+    warning = caveat(args)
+    if warning:
+        print(warning, file=sys.stderr, flush=True)
     picture = Picture(out / "trace.jsonl", scenario, out / "hunt.png")
     plot = not (args.no_plot or args.no_world)
     if plot:  # drawn while the other processes stop and the bag is checked
@@ -243,6 +246,15 @@ def _relay(tail: LogTail, told_of_another: bool) -> bool:
               "ROS_DOMAIN_ID of its own", file=sys.stderr, flush=True)
         return True
     return told_of_another
+
+
+def caveat(args: argparse.Namespace) -> str | None:
+    """A warning for options that run but not as their user likely means, else ``None``."""
+    if args.prey == TELEOP and not (args.realtime or args.no_world):
+        return ("run_demo: warning: --prey teleop in lockstep: the world steps as soon as "
+                "the hunters answer, faster than a hand on a keyboard; add --realtime to "
+                "drive the prey at the control rate")
+    return None
 
 
 def _banner(args: argparse.Namespace, scenario: Scenario, out: Path, domain: str) -> str:
