@@ -5,6 +5,7 @@ from __future__ import annotations
 import os
 import subprocess
 import sys
+import time
 
 import yaml
 from geometry_msgs.msg import Pose
@@ -12,7 +13,7 @@ from geometry_msgs.msg import Pose
 from ros_testing import spin_until
 from wolfhunt_msgs.msg import HunterDecision
 from wolfhunt_ros.graph.support import STREAM_QOS
-from wolfhunt_ros.tools.echo import message_to_yaml
+from wolfhunt_ros.tools.echo import DISCOVERY_GRACE_SEC, message_to_yaml
 
 WAIT_SEC = 120.0
 
@@ -30,6 +31,7 @@ def test_echo_once_prints_a_published_pose(ros_context, ros_node, ros_executor):
     pose.position.x, pose.position.y, pose.orientation.w = 1.5, -2.25, 1.0
     node.create_timer(0.05, lambda: pub.publish(pose))
     ros_executor.add_node(node)
+    started = time.monotonic()
     proc = echo(ros_context, "/test/pose", "--once", "--timeout", str(WAIT_SEC))
     try:
         assert spin_until(ros_executor, lambda: proc.poll() is not None, WAIT_SEC + 30), \
@@ -39,6 +41,8 @@ def test_echo_once_prints_a_published_pose(ros_context, ros_node, ros_executor):
         if proc.poll() is None:
             proc.kill()
     assert proc.returncode == 0, err
+    if time.monotonic() - started < DISCOVERY_GRACE_SEC:  # it cannot have waited that long
+        assert "no publisher" not in err
     body, separator, rest = out.partition("---\n")
     assert separator and rest == ""
     assert yaml.safe_load(body) == {
@@ -52,6 +56,16 @@ def test_echo_gives_up_after_its_timeout_on_a_silent_topic(ros_context):
     assert proc.returncode == 1
     assert out == ""
     assert "0 of 1 messages on /nobody/publishes/this within 0.5 s" in err
+    assert "no publisher" not in err  # not before its grace for discovery
+
+
+def test_echo_says_when_no_publisher_was_found_in_its_grace(ros_context):
+    timeout = DISCOVERY_GRACE_SEC + 1.0
+    proc = echo(ros_context, "/nobody/publishes/this", "--once", "--timeout", f"{timeout:g}")
+    _, err = proc.communicate(timeout=WAIT_SEC)
+    assert proc.returncode == 1
+    assert (f"no publisher on /nobody/publishes/this after {DISCOVERY_GRACE_SEC:g} s; "
+            "waiting for one") in err
 
 
 def test_echo_refuses_an_unknown_type(ros_context):

@@ -34,6 +34,8 @@ from ..graph.support import (
 )
 
 ECHO_DEPTH = 10
+#: Discovery of a publisher takes a moment; "no publisher" is said only after this long.
+DISCOVERY_GRACE_SEC = 2.0
 
 
 def message_to_data(msg: Any) -> Any:
@@ -130,7 +132,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         node = listener = EchoNode(args.topic, args.type, count)
         executor = SingleThreadedExecutor()
         executor.add_node(node)
-        deadline = None if args.timeout is None else time.monotonic() + args.timeout
+        started = time.monotonic()
+        deadline = None if args.timeout is None else started + args.timeout
         warned = False
 
         def listening() -> bool:
@@ -143,9 +146,10 @@ def main(argv: Sequence[str] | None = None) -> int:
                           f"on {listener.topic} within {args.timeout:g} s", file=sys.stderr)
                     code = 1
                 return False
-            if not listener.try_subscribe() and not warned:
-                print(f"wolfhunt-echo: waiting for {listener.topic} to be published",
-                      file=sys.stderr)
+            if (not listener.try_subscribe() and not warned
+                    and time.monotonic() - started > DISCOVERY_GRACE_SEC):
+                print(f"wolfhunt-echo: no publisher on {listener.topic} after "
+                      f"{DISCOVERY_GRACE_SEC:g} s; waiting for one", file=sys.stderr)
                 warned = True
             return True
 
