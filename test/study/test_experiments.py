@@ -5,6 +5,12 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
 
 import pytest
 from hypothesis import given
@@ -16,6 +22,7 @@ from wolfhunt_ros.core.generate import random_scenario
 from wolfhunt_ros.study import experiments, outcomes, presets, report, runs, stats
 from wolfhunt_ros.tools import sim as sim_cli
 
+WAIT_SEC = 120.0
 FEW = ["--max-iterations", "40", "--strategies", "paper", "pursuit", "no-apf"]
 SMALL = ["--seeds", "3", *FEW]
 
@@ -149,6 +156,53 @@ def test_an_interrupted_experiment_writes_what_it_has_and_says_so(tmp_path, monk
     assert (summary["runs_done"], summary["runs_planned"]) == (3, 9)
     assert not (out / "figures").exists()
     assert "interrupted: 3 of 9 runs" in capsys.readouterr().err
+
+
+def _children(pid: int) -> list[int]:
+    """The processes whose parent is ``pid`` (from /proc)."""
+    found = []
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            fields = stat.read_text().rpartition(")")[2].split()
+        except OSError:  # it exited meanwhile
+            continue
+        if int(fields[1]) == pid:
+            found.append(int(stat.parent.name))
+    return found
+
+
+def test_a_signal_to_the_whole_process_group_stops_the_runs(tmp_path):
+    """`timeout`, a terminal or a CI signal the group; the workers must not take it.
+
+    A pool worker killed while it waits for a task holds the pool's queue lock, and the
+    parent's Pool.terminate then waited for it forever (it did, with an idle worker).
+    """
+    out = tmp_path / "out"
+    never_ending = ["--seeds", "2", "--strategies", "pursuit", "--prey", "evasive",
+                    "--prey-speed-ratio", "1.5", "--max-iterations", "100000"]
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "wolfhunt_ros.study.experiments", *never_ending, "--jobs", "2",
+         "--out", str(out)], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
+        start_new_session=True)
+    try:
+        deadline = time.monotonic() + WAIT_SEC
+        workers: list[int] = []
+        while time.monotonic() < deadline and proc.poll() is None:
+            workers = [w for w in _children(proc.pid) if os.getpgid(w) == w]
+            if len(workers) == 2:
+                break
+            time.sleep(0.05)
+        assert len(workers) == 2, "the two workers did not start in process groups of their own"
+        os.killpg(proc.pid, signal.SIGTERM)
+        _, err = proc.communicate(timeout=WAIT_SEC)
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait()
+    assert proc.returncode == 1, err
+    assert "interrupted: 0 of 2 runs" in err
+    assert not json.loads((out / "summary.json").read_text())["complete"]
+    assert not any(Path(f"/proc/{worker}").exists() for worker in workers)  # joined
 
 
 @pytest.mark.parametrize(("argv", "words"), [

@@ -142,7 +142,11 @@ def _run_indexed(item: tuple[int, Job]) -> tuple[int, RunRow]:
 
 
 def _worker_init() -> None:
-    # The parent handles Ctrl-C and SIGTERM; a worker is stopped by the pool.
+    # The parent handles Ctrl-C and SIGTERM; a worker is stopped by the pool. A worker is
+    # in a process group of its own, so that a signal to the parent's group (a terminal's
+    # Ctrl-C, `timeout`, a CI's stop) reaches the parent alone: a worker killed while it
+    # holds the pool's task queue lock would hang the parent's Pool.terminate forever.
+    os.setpgrp()
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
 
