@@ -10,6 +10,7 @@ import signal
 import subprocess
 import sys
 import time
+from contextlib import contextmanager, suppress
 from pathlib import Path
 
 import pytest
@@ -171,6 +172,46 @@ def _children(pid: int) -> list[int]:
     return found
 
 
+def _alive(pid: int) -> bool:
+    """Whether ``pid`` runs (a zombie, dead but not yet reaped, does not)."""
+    try:
+        state = Path(f"/proc/{pid}/stat").read_text().rpartition(")")[2].split()[0]
+    except OSError:
+        return False
+    return state != "Z"
+
+
+def _poll(predicate, what: str) -> None:
+    deadline = time.monotonic() + WAIT_SEC
+    while not predicate():
+        assert time.monotonic() < deadline, f"timed out waiting for {what}"
+        time.sleep(0.05)
+
+
+@contextmanager
+def _never_ending_experiment(out):
+    """Two runs that do not end, on two workers: one works, one waits for a task."""
+    never_ending = ["--seeds", "2", "--strategies", "pursuit", "--prey", "evasive",
+                    "--prey-speed-ratio", "1.5", "--max-iterations", "100000"]
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "wolfhunt_ros.study.experiments", *never_ending, "--jobs", "2",
+         "--out", str(out)], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
+        start_new_session=True)
+    workers: list[int] = []
+    try:
+        def started() -> bool:
+            assert proc.poll() is None, proc.communicate()[1]
+            workers[:] = [w for w in _children(proc.pid) if os.getpgid(w) == w]
+            return len(workers) == 2
+        _poll(started, "two workers in process groups of their own")
+        yield proc, workers
+    finally:
+        for pid in (proc.pid, *workers):
+            with suppress(ProcessLookupError):
+                os.killpg(pid, signal.SIGKILL)
+        proc.wait()
+
+
 def test_a_signal_to_the_whole_process_group_stops_the_runs(tmp_path):
     """`timeout`, a terminal or a CI signal the group; the workers must not take it.
 
@@ -178,31 +219,21 @@ def test_a_signal_to_the_whole_process_group_stops_the_runs(tmp_path):
     parent's Pool.terminate then waited for it forever (it did, with an idle worker).
     """
     out = tmp_path / "out"
-    never_ending = ["--seeds", "2", "--strategies", "pursuit", "--prey", "evasive",
-                    "--prey-speed-ratio", "1.5", "--max-iterations", "100000"]
-    proc = subprocess.Popen(
-        [sys.executable, "-m", "wolfhunt_ros.study.experiments", *never_ending, "--jobs", "2",
-         "--out", str(out)], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
-        start_new_session=True)
-    try:
-        deadline = time.monotonic() + WAIT_SEC
-        workers: list[int] = []
-        while time.monotonic() < deadline and proc.poll() is None:
-            workers = [w for w in _children(proc.pid) if os.getpgid(w) == w]
-            if len(workers) == 2:
-                break
-            time.sleep(0.05)
-        assert len(workers) == 2, "the two workers did not start in process groups of their own"
+    with _never_ending_experiment(out) as (proc, workers):
         os.killpg(proc.pid, signal.SIGTERM)
         _, err = proc.communicate(timeout=WAIT_SEC)
-    finally:
-        if proc.poll() is None:
-            os.killpg(proc.pid, signal.SIGKILL)
-            proc.wait()
     assert proc.returncode == 1, err
     assert "interrupted: 0 of 2 runs" in err
     assert not json.loads((out / "summary.json").read_text())["complete"]
-    assert not any(Path(f"/proc/{worker}").exists() for worker in workers)  # joined
+    assert not any(_alive(worker) for worker in workers)  # joined
+
+
+def test_a_parent_killed_outright_leaves_no_worker_behind(tmp_path):
+    with _never_ending_experiment(tmp_path / "out") as (proc, workers):
+        proc.kill()
+        proc.wait()
+        _poll(lambda: not any(_alive(w) for w in workers),
+              "the workers to die with their parent")
 
 
 @pytest.mark.parametrize(("argv", "words"), [
