@@ -248,6 +248,9 @@ def test_a_parent_killed_outright_leaves_no_worker_behind(tmp_path):
     (["--obstacles", "5", "2", "--random", "1"], "--obstacles"),
     (["--jobs", "0"], "--jobs: 0 is too small"),
     (["--random", "3", "--seeds", "50"], "--seeds: given with --random alone"),
+    (["--prey", "stuck"], "--prey: 'stuck' is not a known choice; allowed: random, evasive"),
+    (["--preset", "everything"], "--preset: 'everything' is not a known preset; allowed: "
+     "open, results"),
     (["--bogus"], "unrecognized arguments"),
 ])
 def test_bad_input_exits_2_with_a_message(tmp_path, capsys, argv, words):

@@ -269,7 +269,7 @@ def _parser() -> argparse.ArgumentParser:
         allow_abbrev=False, prog="wolfhunt-experiments", description="Run many headless hunts "
         "with several strategies side by side; write runs.csv, summary.json and figures.")
     parser.add_argument("--out", required=True, help="output folder (new or empty)")
-    parser.add_argument("--preset", choices=sorted(PRESETS), help="a predefined set of "
+    parser.add_argument("--preset", metavar="NAME", help="a predefined set of "
                         "experiments (results: the measurement of docs/results.md; "
                         "sensitivity: the parameter sweeps of docs/sensitivity.md; "
                         "robustness: noisy, late and lost poses on both engines, "
@@ -295,7 +295,8 @@ def _parser() -> argparse.ArgumentParser:
                       "with --preset, the seeds (or random scenes) of every set of the "
                       "preset instead of its own")
     sets.add_argument("--first-seed", type=int, default=0, help="first seed (default 0)")
-    sets.add_argument("--prey", choices=PREY_MOTIONS, help="prey motion override")
+    sets.add_argument("--prey", metavar="MOTION", help="prey motion override: "
+                      f"{', '.join(PREY_MOTIONS)}")
     sets.add_argument("--prey-speed-ratio", type=float, nargs="+", default=[],
                       help="speed ratios of a prey that flees (--prey evasive, maxmin, "
                       "voronoi or gap), one set each")
@@ -324,6 +325,12 @@ SET_OPTIONS = ("config", "random", "prey", "max_iterations", "sweep", "engine")
 
 def specs_from_args(args: argparse.Namespace) -> list[SetSpec]:
     """The sets the command line asks for; :class:`ConfigError` on a bad combination."""
+    if args.preset is not None and args.preset not in PRESETS:
+        raise ConfigError("--preset", f"{args.preset!r} is not a known preset",
+                          ", ".join(sorted(PRESETS)))
+    if args.prey is not None and args.prey not in PREY_MOTIONS:
+        raise ConfigError("--prey", f"{args.prey!r} is not a known choice",
+                          ", ".join(PREY_MOTIONS))
     if args.sets and not args.preset:
         raise ConfigError("--sets", "given without --preset", "--preset NAME --sets SET ...")
     if args.preset:
