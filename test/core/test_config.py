@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import copy
+import math
 
 import pytest
 import yaml
@@ -112,6 +113,9 @@ CASES = [
     (("robot",), {"max_angular_speed": 0.0}, "robot.max_angular_speed", "out of range"),
     (("robot",), {"look_ahead": -0.1}, "robot.look_ahead", "out of range"),
     (("robots", 2, "heading"), 1.0, "robots[2].heading", "robot.drive is holonomic"),
+    (("robots", 0, "start"), [19.9, 12.0], "robots[0].start", "(robot.radius 0.2) across a wall"),
+    (("robots", 0, "start"), [0.1, 12.0], "robots[0].start", "across a wall"),
+    (("capture",), {"radius": 0.2}, "capture.radius", "cannot hold capture.min_hunters = 3"),
 ]
 
 
@@ -123,6 +127,33 @@ def test_bad_input_names_field_problem_and_allowed(paper_dict, path, value, fiel
     assert info.value.field_path == field
     assert words in info.value.problem
     assert info.value.allowed
+
+
+def test_a_body_just_inside_the_walls_and_a_ring_just_wide_enough_are_allowed(paper_dict):
+    data = edit(edit(paper_dict, ("robots", 0, "start"), [19.8, 12.0]),
+                ("capture",), {"radius": 0.2 / math.sin(math.pi / 3) + 1e-9})
+    assert scenario_from_dict(data).robots[0].start == (19.8, 12.0)
+
+
+def test_the_too_large_default_antagonism_of_three_robots_says_it_is_the_default(paper_dict):
+    three = edit(paper_dict, ("robots",), paper_dict["robots"][:3])
+    with pytest.raises(ConfigError) as info:
+        scenario_from_dict(three)
+    assert info.value.field_path == "wsa.antagonism"
+    assert info.value.problem == ("2.0 (the default: set wsa.antagonism) is out of range for "
+                                  "N = 3 robots")
+    assert info.value.allowed == "a number in [1, N/2] = [1, 1.5]"
+    three["wsa"] = {"antagonism": 1.5}
+    assert scenario_from_dict(three).wsa.antagonism == 1.5
+
+
+def test_a_number_field_says_what_it_allows_in_its_own_kind(paper_dict):
+    with pytest.raises(ConfigError) as info:
+        scenario_from_dict(edit(paper_dict, ("robots", 0, "start"), [float("nan"), 1.0]))
+    assert info.value.allowed == "a finite number"
+    with pytest.raises(ConfigError) as info:
+        scenario_from_dict(edit(paper_dict, ("max_iterations",), 0))
+    assert info.value.allowed == "an integer in [1, 1000000]"
 
 
 def test_unreadable_and_malformed_files(tmp_path):

@@ -44,6 +44,7 @@ from .scenario import (
     Scenario,
     TargetSpec,
     Workspace,
+    WsaParams,
 )
 from .schema import POSITIVE, Bound, ConfigError, params_of
 from .strategy import DEFAULT_STRATEGY, STRATEGIES
@@ -54,8 +55,9 @@ NAME_ALLOWED = "a non-empty ROS name: a letter, then letters, digits or '_'"
 
 
 def _number(value: Any, path: str, bound: Bound | None = None, integer: bool = False) -> Any:
-    kind = "an integer" if integer else "a number"
-    allowed = f"{kind} in {bound.describe()}" if bound else f"a finite {kind[3:]}"
+    noun = "integer" if integer else "number"
+    kind = f"an {noun}" if integer else f"a {noun}"
+    allowed = f"{kind} in {bound.describe(integer)}" if bound else f"a finite {noun}"
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise ConfigError(path, f"expected {kind}, got {value!r}", allowed)
     if integer and not (isinstance(value, int) or float(value).is_integer()):
@@ -206,6 +208,13 @@ def scenario_from_dict(data: Any) -> Scenario:
                               "any other name")
         start = _point(_required(rb, "start", path), f"{path}.start")
         check_free(start, f"{path}.start", robot_params.radius)
+        body = robot_params.radius
+        if not (workspace.x_min + body <= start[0] <= workspace.x_max - body
+                and workspace.y_min + body <= start[1] <= workspace.y_max - body):
+            raise ConfigError(f"{path}.start", f"{list(start)} puts the robot's body "
+                              f"(robot.radius {body:g}) across a wall",
+                              f"x in [{workspace.x_min + body:g}, {workspace.x_max - body:g}], "
+                              f"y in [{workspace.y_min + body:g}, {workspace.y_max - body:g}]")
         for j, other in enumerate(robots):
             if math.dist(start, other.start) < 2.0 * robot_params.radius:
                 raise ConfigError(f"{path}.start", f"{list(start)} overlaps robots[{j}] "
@@ -246,8 +255,20 @@ def _check_cross_fields(scenario: Scenario) -> None:
                           f"capture.min_hunters = {scenario.capture.min_hunters}{prey}",
                           f"at least {needed} robots")
     if wsa.antagonism > n / 2:
-        raise ConfigError("wsa.antagonism", f"{wsa.antagonism!r} is out of range for "
-                          f"N = {n} robots", f"a number in [1, N/2] = [1, {n / 2:g}]")
+        default = " (the default: set wsa.antagonism)" \
+            if wsa.antagonism == WsaParams().antagonism else ""
+        raise ConfigError("wsa.antagonism", f"{wsa.antagonism!r}{default} is out of range "
+                          f"for N = {n} robots", f"a number in [1, N/2] = [1, {n / 2:g}]")
+    capture, radius = scenario.capture, scenario.robot.radius
+    if capture.min_hunters <= 6 and capture.radius * math.sin(math.pi / capture.min_hunters) \
+            < radius:
+        # k points within ρ of the prey are at best a regular k-gon on the circle (k <= 6),
+        # 2 ρ sin(π/k) apart: the bodies must fit, 2 r apart.
+        need = radius / math.sin(math.pi / capture.min_hunters)
+        raise ConfigError("capture.radius", f"{capture.radius!r} cannot hold "
+                          f"capture.min_hunters = {capture.min_hunters} robots of "
+                          f"robot.radius {radius:g} around the prey",
+                          f"at least robot.radius / sin(π / min_hunters) = {need:.4g}")
     for key in ("sector_low", "sector_high"):
         value = getattr(wsa, key)
         if value > wsa.directions:
@@ -270,7 +291,6 @@ def _check_cross_fields(scenario: Scenario) -> None:
         raise ConfigError("sensing.yaw_noise", f"{scenario.sensing.yaw_noise!r} is a "
                           "heading's noise, and holonomic robots publish no heading",
                           "0 with robot.drive holonomic, or robot.drive diff_drive")
-    radius = scenario.robot.radius
     if world.track >= 2.0 * radius:
         raise ConfigError("world.track", f"{world.track!r} puts the wheels outside the body "
                           f"(robot.radius {radius:g})", f"below 2 x robot.radius = "
