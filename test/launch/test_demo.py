@@ -208,6 +208,15 @@ def test_demo_refuses_bad_hunt_options_in_one_line(tmp_path, capsys, option, val
     assert not (tmp_path / "run").exists()
 
 
+def test_demo_refuses_a_file_as_its_run_folder(tmp_path, capsys):
+    note = tmp_path / "notes.md"
+    note.write_text("mine\n")
+    assert launcher.main(["--out", str(note)]) == 2
+    assert capsys.readouterr().err == (f"run_demo: error: --out: {note} is a file, not a "
+                                       "folder; allowed: a new or empty folder\n")
+    assert note.read_text() == "mine\n"
+
+
 def test_demo_refuses_teleop_with_several_prey(tmp_path, capsys):
     config = two_prey_config(tmp_path / "two.yaml", 0)
     assert launcher.main(["--config", str(config), "--prey", "teleop",

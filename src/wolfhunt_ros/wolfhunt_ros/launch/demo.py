@@ -12,7 +12,8 @@ draws ``hunt.png`` (unless ``--no-plot``).
 With ``--no-world`` it starts only the brains, in real time, against whatever world
 publishes the robots' and the prey's poses and obeys their ``cmd_vel``: the coordinator,
 one hunter per robot of the config and (unless ``--no-record``) a recorder of every topic;
-they run until SIGINT, SIGTERM or ``--timeout``.
+they run until the hunt's end as the coordinator confirms it (``end.json``), SIGINT,
+SIGTERM or ``--timeout``.
 
 Exit codes: 0 the run completed (captured or not; with ``--no-world``, a clean stop), 1 it
 did not (timeout, a node failed, interrupted) or its bag is incomplete, 2 bad input (a view
@@ -136,8 +137,8 @@ def _parser() -> argparse.ArgumentParser:
                         "against another world that publishes /<robot>/pose and each "
                         "prey's /<prey>/pose (/target/pose, /target_2/pose, ...; "
                         "geometry_msgs/Pose) and obeys /<robot>/cmd_vel "
-                        "(geometry_msgs/Twist); they run until SIGINT, SIGTERM or "
-                        "--timeout")
+                        "(geometry_msgs/Twist); they run until the hunt's end as the "
+                        "coordinator confirms it (end.json), SIGINT, SIGTERM or --timeout")
     parser.add_argument("--foreign-publishers", choices=FOREIGN_POLICIES,
                         help="when a node the design does not have there publishes on a "
                         "graph topic (a robot's cmd_vel or pose, the roles, the status, the "
@@ -307,6 +308,8 @@ def _settings(args: argparse.Namespace) -> tuple[Scenario, Path]:
     if args.view_port is not None and not 0 <= args.view_port <= 65535:
         raise ConfigError("--view-port", f"{args.view_port} is not a TCP port", "0-65535")
     out = Path(args.out).resolve() if args.out else _default_out(scenario.seed)
+    if out.exists() and not out.is_dir():
+        raise ConfigError("--out", f"{out} is a file, not a folder", "a new or empty folder")
     if out.exists() and any(out.iterdir()):
         raise ConfigError("--out", f"{out} is not empty (it holds an earlier run?)",
                           "a new or empty folder")
