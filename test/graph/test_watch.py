@@ -29,8 +29,9 @@ def test_each_watched_topic_has_the_one_node_of_the_design():
                   "/wolfhunt/status", "/wolfhunt/step", "/clock"):
         assert expected[topic] == WORLD
     assert len(expected) == 4 * 4 + 2 + 4  # per robot 4, per prey 2, and 4 of the graph
-    # Poses read from another world's topics are not watched.
-    assert "/robot_2/pose" not in expected_publishers(PAPER, poses=False)
+    # Another world's topics are not watched: its node may have any name.
+    brains = expected_publishers(PAPER, world=False)
+    assert set(brains) == {topic for topic, node in expected.items() if node != WORLD}
 
 
 def test_every_other_node_and_a_second_of_the_expected_name_are_foreign():

@@ -62,6 +62,7 @@ def test_our_brains_capture_in_a_world_written_from_the_readme(tmp_path):
     assert end["state"] == "captured" and end["caught"] == [True]
     assert f"the hunt is over: captured at iteration {end['iteration']}" in brains_output
     assert "timeout" not in brains_output and "no pose" not in brains_output
+    assert "foreign publisher" not in brains_output  # the other world is not a stranger
     assert processes_mentioning(str(tmp_path)) == []
 
 

@@ -6,11 +6,12 @@ publisher is named (issue 29).
 
 from __future__ import annotations
 
+import json
 import math
 from collections.abc import Callable
 
 import yaml
-from geometry_msgs.msg import Twist
+from geometry_msgs.msg import Pose, Twist
 from nav_msgs.msg import Odometry
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
@@ -26,10 +27,12 @@ from wolfhunt_ros.graph.convert import point_to_msg, step_to_msg
 from wolfhunt_ros.graph.support import COMMAND_QOS, DECISION_QOS, LATCHED_QOS, STREAM_QOS
 from wolfhunt_ros.graph.topics import (
     PREY_ODOM,
+    PREY_POSE,
     REJECTIONS,
     ROBOT_CMD_VEL,
     ROBOT_DECISION,
     ROBOT_ODOM,
+    ROBOT_POSE,
     ROLES,
     STATUS,
     STEP,
@@ -37,6 +40,8 @@ from wolfhunt_ros.graph.topics import (
     hunter_remap_args,
 )
 from wolfhunt_ros.graph.validate import step_problem
+from wolfhunt_ros.graph.watch import FOREIGN_ABORT
+from wolfhunt_ros.nodes.coordinator import CoordinatorNode
 from wolfhunt_ros.nodes.hunter import HunterNode
 from wolfhunt_ros.nodes.inprocess import build_graph
 
@@ -139,6 +144,38 @@ def test_a_foreign_publisher_under_abort_ends_the_run_with_exit_code_1(ros_conte
     assert not summary["complete"] and not summary["captured"]
     assert {"topic": "/robot_1/cmd_vel", "node": "forger", "namespace": "/"} \
         in summary["foreign_publishers"]
+
+
+def test_against_another_world_its_node_is_its_own_and_abort_writes_the_end(ros_context,
+                                                                            tmp_path):
+    """``run_demo.sh --no-world``: the other world may have any name; a forger may not."""
+    data = scenario_to_dict(PAPER)
+    data["graph"] = {"foreign_publishers": "abort"}
+    config, end = tmp_path / "abort.yaml", tmp_path / "end.json"
+    config.write_text(yaml.safe_dump(data))
+    coordinator = CoordinatorNode(context=ros_context, parameter_overrides=[
+        Parameter("config", value=str(config)), Parameter("mode", value="realtime"),
+        Parameter("end_path", value=str(end))])
+    other_world = Node("other_world", context=ros_context)
+    forger = Node("forger", context=ros_context)
+    executor = SingleThreadedExecutor(context=ros_context)
+    try:
+        for topic in (*(ROBOT_POSE.of(n) for n in NAMES), PREY_POSE.of_prey(0)):
+            other_world.create_publisher(Pose, topic, STREAM_QOS)
+        forger.create_publisher(Twist, ROBOT_CMD_VEL.of("robot_1"), COMMAND_QOS)
+        for node in (coordinator, other_world, forger):
+            executor.add_node(node)
+        assert spin_until(executor, end.is_file, WAIT_SEC), "no end.json"
+    finally:
+        executor.shutdown()
+        for node in (coordinator, other_world, forger):
+            node.destroy_node()
+    written = json.loads(end.read_text())
+    assert written["state"] == "aborted" and written["caught"] == [False]
+    assert written["how"] == f"{FOREIGN_ABORT}: /forger publishes on /robot_1/cmd_vel"
+    assert coordinator.exit_code == 1
+    assert [f.node for f in coordinator.traffic.watch.foreign] == ["forger"]
+    assert ROBOT_POSE.of("robot_1") not in coordinator.traffic.watch.expected
 
 
 NAN = math.nan

@@ -44,6 +44,8 @@ WATCH_PERIOD = 0.25
 
 #: The node name of an endpoint whose node discovery has not told yet (rmw's placeholder).
 UNKNOWN_NODE = "_NODE_NAME_UNKNOWN_"
+#: Why a node under ``graph.foreign_publishers: abort`` stops: this, then who and where.
+FOREIGN_ABORT = "graph.foreign_publishers: abort"
 
 #: Seconds an endpoint may stay without a known node before it is reported as it is.
 UNKNOWN_GRACE = 5.0
@@ -81,23 +83,25 @@ class Foreign:
         return full_name(self.node, self.namespace)
 
 
-def expected_publishers(scenario: Scenario, poses: bool = True) -> dict[str, tuple[str, str]]:
+def expected_publishers(scenario: Scenario, world: bool = True) -> dict[str, tuple[str, str]]:
     """Each watched topic of the graph and the one node the design has publish on it.
 
-    A robot's ``cmd_vel`` and ``decision``: its hunter; the roles: the coordinator; the
-    status, the step, ``/clock`` and (with ``poses``) every robot's and prey's ``pose``
-    and ``odom``: the world.
+    A robot's ``cmd_vel`` and ``decision``: its hunter; the roles: the coordinator. With
+    ``world`` (the graph's own world on the graph's own topics), the status, the step,
+    ``/clock`` and every robot's and prey's ``pose`` and ``odom``: the world. Another
+    world's (``run_demo.sh --no-world``) are not watched: its node may have any name.
     """
-    expected: dict[str, tuple[str, str]] = {ROLES.name: COORDINATOR, STATUS.name: WORLD,
-                                            STEP.name: WORLD, CLOCK.name: WORLD}
+    expected: dict[str, tuple[str, str]] = {ROLES.name: COORDINATOR}
     for robot in scenario.robot_names:
         expected[ROBOT_CMD_VEL.of(robot)] = hunter_of(robot)
         expected[ROBOT_DECISION.of(robot)] = hunter_of(robot)
-        if poses:
-            expected[ROBOT_POSE.of(robot)] = expected[ROBOT_ODOM.of(robot)] = WORLD
-    if poses:
-        for k in range(len(scenario.target.starts)):
-            expected[PREY_POSE.of_prey(k)] = expected[PREY_ODOM.of_prey(k)] = WORLD
+    if not world:
+        return expected
+    expected.update({STATUS.name: WORLD, STEP.name: WORLD, CLOCK.name: WORLD})
+    for robot in scenario.robot_names:
+        expected[ROBOT_POSE.of(robot)] = expected[ROBOT_ODOM.of(robot)] = WORLD
+    for k in range(len(scenario.target.starts)):
+        expected[PREY_POSE.of_prey(k)] = expected[PREY_ODOM.of_prey(k)] = WORLD
     return expected
 
 

@@ -59,6 +59,7 @@ from ..core.config import (
 from ..core.io import write_json
 from ..core.scenario import FOREIGN_POLICIES, GraphParams, Scenario
 from ..graph.topics import TARGET_CMD_VEL, brain_args, graph_topics, hunter_remap_args
+from ..graph.watch import FOREIGN_ABORT
 from ..tools.view import SERVING
 from ..tools.view_layout import layout
 from .picture import Picture
@@ -222,13 +223,18 @@ def _run(args: argparse.Namespace, scenario: Scenario, out: Path, supervisor: Su
 def _report_end(path: Path) -> int:
     """Say what the coordinator's end file (``--no-world``) says; the run's outcome.
 
-    0 for a capture or the iteration limit, 1 for a hunt the other world aborted.
+    0 for a capture or the iteration limit, 1 for a hunt the other world (its status) or
+    the coordinator (``graph.foreign_publishers: abort``) aborted.
     """
     end = json.loads(path.read_text(encoding="utf-8"))
     when = f"at iteration {end['iteration']}, {end['seconds']:g} s"
     if end["state"] == "aborted":
-        print(f"run_demo: the other world aborted the hunt {when}, as its status says",
-              file=sys.stderr)
+        if end["how"].startswith(FOREIGN_ABORT):
+            print(f"run_demo: the coordinator aborted the hunt {when} ({end['how']})",
+                  file=sys.stderr)
+        else:
+            print(f"run_demo: the other world aborted the hunt {when}, as its status says",
+                  file=sys.stderr)
         return EXIT_INCOMPLETE
     what = "captured" if end["state"] == "captured" else "the iteration limit"
     print(f"run_demo: the hunt is over: {what} {when}, as the coordinator confirmed it")

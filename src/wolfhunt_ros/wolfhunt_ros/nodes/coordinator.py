@@ -60,7 +60,7 @@ from ..graph.params import CoordinatorParams, NodeParameters
 from ..graph.support import InputGuard, reader_qos, run_node, subscribe_poses, topic_qos
 from ..graph.topics import PREY_ODOM, PREY_POSE, ROBOT_ODOM, ROBOT_POSE, ROLES, STATUS, STEP
 from ..graph.validate import status_problem, step_problem
-from ..graph.watch import Foreign, Traffic, expected_publishers
+from ..graph.watch import FOREIGN_ABORT, Foreign, Traffic, expected_publishers
 
 NO_POSE_SEC = 5.0
 """Seconds after its start at which a coordinator names the pose topics it has not heard."""
@@ -78,7 +78,8 @@ class CoordinatorNode(Node):
         self.lockstep = self.params.lockstep
         self.coordinator = Coordinator(self.scenario)
         self.guard = InputGuard(self)
-        ours = (self.params.robot_pose_topic in (ROBOT_POSE.name, ROBOT_ODOM.name)
+        ours = (not self.params.end_path  # against another world: its topics are its own
+                and self.params.robot_pose_topic in (ROBOT_POSE.name, ROBOT_ODOM.name)
                 and self.params.target_pose_topic in (PREY_POSE.name, PREY_ODOM.name))
         self.traffic = Traffic(self, self.guard, expected_publishers(self.scenario, ours),
                                self._on_foreign)
@@ -172,9 +173,10 @@ class CoordinatorNode(Node):
 
     def _on_foreign(self, found: Foreign) -> None:
         if self.scenario.graph.foreign_publishers == "abort" and not self.finished:
-            self.get_logger().error(f"stopping (graph.foreign_publishers: abort): "
-                                    f"{found.full_name} publishes on {found.topic}")
-            self.exit_code, self.finished = 1, True
+            why = f"{FOREIGN_ABORT}: {found.full_name} publishes on {found.topic}"
+            self.get_logger().error(f"stopping ({why})")
+            self.exit_code = 1
+            self._end("aborted", why)
 
     def _on_watchdog(self) -> None:
         now = time.monotonic()
@@ -260,7 +262,7 @@ class CoordinatorNode(Node):
             self.hunted = [False] * len(self.hunted)
         end = {"state": state, "iteration": self._seen()[0],
                "seconds": round(time.monotonic() - self.started, 3),
-               "caught": [not hunted for hunted in self.hunted]}
+               "caught": [not hunted for hunted in self.hunted], "how": how}
         partial = f"{self.params.end_path}.partial"
         try:
             with open(partial, "w", encoding="utf-8") as file:
