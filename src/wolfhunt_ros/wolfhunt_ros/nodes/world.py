@@ -39,8 +39,10 @@ a line per iteration), publishes the final status (which ends the other nodes' r
 ends its run.
 
 With ``wait_for_recorder`` it takes its first step only once that recorder announces it
-hears every topic. Every command and decision it receives is checked first; a bad one is
-dropped with a throttled warning (a hunter whose commands are dropped counts as silent).
+hears every topic and each of the world's publishers has matched the recorder's reader
+(a match is made on each side apart). Every command and decision it receives is checked
+first; a bad one is dropped with a throttled warning (a hunter whose commands are dropped
+counts as silent).
 It watches who publishes on the graph's topics (:mod:`~wolfhunt_ros.graph.watch`): each
 publisher the design does not have there is logged and named in the summary's
 ``foreign_publishers``, and under ``graph.foreign_publishers: abort`` it ends the run
@@ -91,6 +93,7 @@ from ..graph.support import InputGuard, reader_qos, run_node, topic_qos
 from ..graph.topics import (
     CLOCK,
     MARKERS,
+    RECORDER_NODE,
     RECORDER_READY,
     ROBOT_CMD_VEL,
     ROBOT_DECISION,
@@ -253,15 +256,25 @@ class WorldNode(Node):
         if self._hunters_present() < len(names) or self.count_publishers(ROLES.name) == 0:
             return False
         # The recorder says it hears every topic; the world's side of each match must be
-        # there too (every world topic has the recorder among its subscribers).
+        # there too: a match is made on each side apart, and a message published before
+        # the world's writer matched the recorder's reader is lost to the bag.
         if not self.recorder_ready or (self.params.wait_for_recorder and not all(
-                pub.get_subscription_count() > 0 for pub in self._topic_publishers())):
+                self._matched_the_recorder(pub) for pub in self._topic_publishers())):
             return False
         # Where every robot answers every step, each hunter and the coordinator match the
         # stamped poses and the step, so that none of the first step's messages can be lost.
         return not self.pacer.answers_every_step or all(
             pub.get_subscription_count() > len(names)
             for pub in (*self.pose_pubs.odoms, self.step_pub))
+
+    def _matched_the_recorder(self, pub: Any) -> bool:
+        """Whether ``pub`` has matched every reader the graph shows, the recorder's among them.
+
+        A count alone cannot tell: the hunters' and the coordinator's readers make it too.
+        """
+        readers = self.get_subscriptions_info_by_topic(pub.topic_name)
+        return any(r.node_name == RECORDER_NODE for r in readers) \
+            and pub.get_subscription_count() >= len(readers)
 
     def _topic_publishers(self) -> list[Any]:
         return [*self.pose_pubs.publishers, self.clock_pub, self.step_pub, self.status_pub,
