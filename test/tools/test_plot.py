@@ -8,6 +8,7 @@ import shutil
 
 import numpy as np
 import pytest
+import yaml
 from PIL import Image
 
 from wolfhunt_ros.core.config import default_scenario_path, load_scenario, with_drive
@@ -133,6 +134,27 @@ def test_a_folder_without_a_bag_or_trace_is_bad_input(tmp_path, capsys):
     (tmp_path / "logs").mkdir()
     assert plot.main([str(tmp_path / "logs")]) == 2
     assert "is not a rosbag2 bag" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize(("edit", "words"), [
+    (lambda data: data["robots"][0].update(name="r1"),
+     "its robots are robot_1, robot_2, robot_3, robot_4, the scenario's r1, robot_2"),
+    (lambda data: data["robots"][2].update(start=[8.5, 1.5]),
+     "robot_3 starts at [8.0362, 1.5193], in the scenario at [8.5, 1.5]"),
+    (lambda data: data["target"].update(start=[9.5, 11.5]),
+     "the prey starts at [9.0, 11.5], in the scenario at [9.5, 11.5]"),
+])
+def test_a_trace_drawn_against_another_scenario_is_refused(tmp_path, capsys, edit, words):
+    scenario = load_scenario(default_scenario_path())
+    write_jsonl(tmp_path / "trace.jsonl", run(scenario, 0).trace)
+    other = yaml.safe_load(default_scenario_path().read_text())
+    edit(other)
+    (tmp_path / "other.yaml").write_text(yaml.safe_dump(other))
+    assert plot.main([str(tmp_path / "trace.jsonl"), "--config",
+                      str(tmp_path / "other.yaml"), "--no-gif"]) == 2
+    err = capsys.readouterr().err
+    assert "is not a run of this scenario: " + words in err and "Traceback" not in err
+    assert not (tmp_path / "plots").exists()
 
 
 @pytest.mark.parametrize("scenario_beside", [True, False])

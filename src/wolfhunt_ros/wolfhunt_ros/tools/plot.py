@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -57,6 +58,8 @@ from .bagtrace import trace_from_bag  # noqa: E402
 
 #: Every figure is drawn at this size and resolution: 960 x 720 pixels.
 FIGSIZE = (9.6, 7.2)
+#: A trace's first positions and its scenario's starts agree to this (units; both exact).
+START_TOLERANCE = 1e-6
 DPI = 100
 #: The animation is drawn smaller (576 x 432 pixels): a frame takes a third of the time.
 GIF_DPI = 60
@@ -451,7 +454,37 @@ def load_input(path: Path, config: str | None) -> tuple[Hunt, Scenario, Path, in
                           f"({type(exc).__name__}: {exc})",
                           "a trace of wolfhunt-sim --trace or run_demo.sh, with lines of "
                           "iteration, target and robots") from None
+    mismatch = _mismatch(hunt, scenario, starts=not path.is_dir())
+    if mismatch:
+        raise ConfigError("--config" if config else "INPUT", f"{path} is not a run of this "
+                          f"scenario: {mismatch}", "the scenario YAML the run was made with")
     return hunt, scenario, path.parent / "plots", seed
+
+
+def _mismatch(hunt: Hunt, scenario: Scenario, starts: bool) -> str | None:
+    """How a hunt is not one of ``scenario``, or ``None``.
+
+    Its robots, its prey, and with ``starts`` where they start, when its first line is
+    iteration 0.
+    """
+    if sorted(hunt.names) != sorted(scenario.robot_names):
+        return (f"its robots are {', '.join(hunt.names)}, the scenario's "
+                f"{', '.join(scenario.robot_names)}")
+    prey = len(scenario.target.starts)
+    if hunt.targets.shape[1] != prey:
+        return f"it hunts {hunt.targets.shape[1]} prey, the scenario {prey}"
+    if not starts or hunt.iterations[0] != 0:
+        return None
+    for i, name in enumerate(hunt.names):
+        start = scenario.robots[scenario.robot_names.index(name)].start
+        if math.dist(hunt.positions[0, i], start) > START_TOLERANCE:
+            return (f"{name} starts at {hunt.positions[0, i].tolist()}, in the scenario at "
+                    f"{list(start)}")
+    for k, start in enumerate(scenario.target.starts):
+        if math.dist(hunt.targets[0, k], start) > START_TOLERANCE:
+            return (f"the prey starts at {hunt.targets[0, k].tolist()}, in the scenario at "
+                    f"{list(start)}")
+    return None
 
 
 def _is_summary(path: Path) -> bool:
