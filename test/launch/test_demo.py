@@ -169,6 +169,8 @@ def test_a_demo_with_imperfect_poses_passes_its_bag_check(tmp_path, config, monk
     output = capsys.readouterr().out
     assert code == 0, output
     assert "the whole run (with the poses the team was sent: sensing is on)" in output
+    assert ("lockstep, engine kinematic, sensing pose_noise 0.05, pose_delay 0.1, pose_drop "
+            "0.1, ROS_DOMAIN_ID=") in output.splitlines()[0]
     expected = run(with_sensing(load_scenario(config), sensing), 1)
     assert read_jsonl(out / "trace.jsonl") == expected.trace
     assert trace_from_bag(out / "bag") != expected.trace  # the bag's poses are not the truth

@@ -18,7 +18,7 @@ from wolfhunt_ros.core.engine import run
 from wolfhunt_ros.core.io import write_jsonl
 from wolfhunt_ros.launch.picture import Picture
 from wolfhunt_ros.launch.processes import ForkedProcess, may_fork
-from wolfhunt_ros.launch.supervisor import PIDS_FILE, Supervisor
+from wolfhunt_ros.launch.supervisor import PIDS_FILE, LogTail, Supervisor
 
 #: A stand-in node module: says what it was started with, then does what its arguments say.
 NODE = """
@@ -191,3 +191,24 @@ def test_a_picture_whose_child_died_is_drawn_by_the_launcher(tmp_path):
     finally:
         picture.cancel()
     assert (tmp_path / "hunt.png").stat().st_size > 0
+
+
+def test_a_log_tail_relays_the_warnings_and_errors_that_hold_its_texts(tmp_path, capsys):
+    log = tmp_path / "world.log"
+    tail = LogTail(log, "world", only=("foreign publisher: ", "abort"))
+    assert tail.relay() == []  # not written yet
+    log.write_text("[INFO] [1.0] [world]: world ready\n"
+                   "[WARN] [1.1] [world]: foreign publisher: /x publishes on /t, where ...\n"
+                   "[WARN] [1.2] [world]: robot_1 silent for 2 s\n"
+                   "[ERROR] [1.3] [world]: aborting the hunt (graph.foreign_publishers: ab")
+    assert tail.relay() == ["foreign publisher: /x publishes on /t, where ..."]
+    with log.open("a") as file:
+        file.write("ort): /x publishes on /t\n")  # the rest of a line written in two
+    assert tail.relay() == ["aborting the hunt (graph.foreign_publishers: abort): /x "
+                            "publishes on /t"]
+    assert capsys.readouterr().err.splitlines() == [
+        "run_demo: world: foreign publisher: /x publishes on /t, where ...",
+        "run_demo: world: aborting the hunt (graph.foreign_publishers: abort): /x publishes "
+        "on /t"]
+    everything = LogTail(log, "world")
+    assert len(everything.relay()) == 3

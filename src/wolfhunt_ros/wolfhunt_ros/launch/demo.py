@@ -274,10 +274,13 @@ def _banner(args: argparse.Namespace, scenario: Scenario, out: Path, domain: str
     if prey == "evasive":
         prey += f" at {scenario.prey.speed_ratio:g} x v_max"
     count = len(scenario.target.starts)
+    sensing = ", ".join(f"{name} {value:g}"
+                        for name, value in dataclasses.asdict(scenario.sensing).items() if value)
     return (f"run_demo: {len(scenario.robots)} robots, "
             + (f"{count} prey, " if count > 1 else "") + f"seed {scenario.seed}, strategy "
             f"{scenario.strategy}, prey {prey}, {'realtime' if args.realtime else 'lockstep'}, "
-            f"ROS_DOMAIN_ID={domain}, run folder {out}")
+            f"engine {scenario.world.engine}" + (f", sensing {sensing}" if sensing else "")
+            + f", ROS_DOMAIN_ID={domain}, run folder {out}")
 
 
 def _settings(args: argparse.Namespace) -> tuple[Scenario, Path]:
@@ -351,7 +354,8 @@ def _supervise(supervisor: Supervisor, args: argparse.Namespace, scenario: Scena
     exits = Exits(supervisor, policy, summary.is_file,
                   clean_grace=NO_WORLD_GRACE_SEC if args.no_world else 0.0)
     tail = (LogTail(supervisor.log_dir / "coordinator.log", "coordinator") if args.no_world
-            else LogTail(supervisor.log_dir / "world.log", "world", only=FOREIGN))
+            else LogTail(supervisor.log_dir / "world.log", "world",
+                         only=(FOREIGN, FOREIGN_ABORT)))
     told_of_another = False
     try:
         if args.view:

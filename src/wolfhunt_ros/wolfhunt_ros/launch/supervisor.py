@@ -243,10 +243,10 @@ def _exit_line(event: NodeExit, policy: ExitPolicy, supervisor: Supervisor) -> s
 class LogTail:
     """The warnings and errors a node writes to its log, as they come.
 
-    ``only``: relay just the lines that hold this text.
+    ``only``: relay just the lines that hold one of these texts (none: every line).
     """
 
-    def __init__(self, path: Path, label: str, only: str = "") -> None:
+    def __init__(self, path: Path, label: str, only: tuple[str, ...] = ()) -> None:
         self.path = path
         self.label = label
         self.only = only
@@ -269,7 +269,8 @@ class LogTail:
         relayed = []
         for raw in lines:
             line = raw.decode("utf-8", "replace")
-            if line.startswith(("[WARN]", "[ERROR]")) and self.only in line:
+            if line.startswith(("[WARN]", "[ERROR]")) and (
+                    not self.only or any(text in line for text in self.only)):
                 message = line.split("]: ", 1)[-1]
                 print(f"run_demo: {self.label}: {message}", file=sys.stderr, flush=True)
                 relayed.append(message)

@@ -104,7 +104,7 @@ from ..graph.topics import (
     TARGET_CMD_VEL,
 )
 from ..graph.validate import decision_problem, roles_problem, twist_problem
-from ..graph.watch import Foreign, Traffic, expected_publishers
+from ..graph.watch import FOREIGN_ABORT, Foreign, Traffic, expected_publishers
 
 
 class WorldNode(Node):
@@ -238,7 +238,7 @@ class WorldNode(Node):
     def _on_foreign(self, found: Foreign) -> None:
         if self.scenario.graph.foreign_publishers != "abort" or self.finished:
             return
-        self.get_logger().error(f"aborting the hunt (graph.foreign_publishers: abort): "
+        self.get_logger().error(f"aborting the hunt ({FOREIGN_ABORT}): "
                                 f"{found.full_name} publishes on {found.topic}")
         self.exit_code = 1
         self.finished = True
