@@ -52,9 +52,12 @@ from .raw_topics import RawTopicsNode
 
 #: Queue depth of every recording subscription: far more than a burst of one step.
 RECORD_DEPTH = 1000
-#: Longest time spent taking queued messages after a stop signal (``run_demo.sh`` sends
-#: SIGKILL 10 s after its SIGINT).
-DRAIN_SEC = 8.0
+#: Longest time spent spinning for queued messages after a stop signal, while publishers
+#: are left. On a live graph messages never pause, and what comes after the stop is not
+#: the user's: the drain ends here, and :meth:`RecorderNode.take_all` then takes the queues'
+#: backlog without the executor (``run_demo.sh`` stops the recorder last, and its
+#: publishers' end ends the drain at once).
+DRAIN_SEC = 1.0
 #: The queues are taken as empty once no message came for this long. One spin that takes
 #: nothing does not say so: a spin whose wait outlasted its timeout ends on the timeout
 #: after taking one message per subscription, with more queued (a recorder that fell behind
