@@ -219,7 +219,7 @@ def _play(args: argparse.Namespace, summary: BagSummary, all_args: list[str]) ->
     missing = sorted(set(args.topics or ()) - set(summary.topics))
     if missing:
         return _error(f"--topics {' '.join(missing)}: not in the bag (it holds "
-                      f"{', '.join(sorted(summary.topics))})")
+                      f"{', '.join(sorted(summary.topics)) or 'no topic'})")
     topics = {topic: t for topic, t in summary.topics.items()
               if args.topics is None or topic in args.topics}
     for topic, t in list(topics.items()):

@@ -288,10 +288,16 @@ def _save(fig: Figure, path: Path) -> Path:
     return path
 
 
-def summary_title(hunt: Hunt, seed: int | None) -> str:
-    """``hunt.png``'s title: the team, the prey, the run's ``seed`` if known, the outcome."""
-    outcome = (f"captured at iteration {hunt.iterations[-1]}" if hunt.captured
-               else f"not captured after {hunt.iterations[-1]} iterations")
+def summary_title(hunt: Hunt, seed: int | None, limit: int | None = None) -> str:
+    """``hunt.png``'s title: the team, the prey, the run's ``seed`` if known, the outcome.
+
+    A hunt not captured that ends before its iteration ``limit`` (if known) was stopped.
+    """
+    last = hunt.iterations[-1]
+    outcome = (f"captured at iteration {last}" if hunt.captured
+               else f"stopped after {last} iterations, not captured (limit {limit})"
+               if limit is not None and last < limit
+               else f"not captured after {last} iterations")
     prey = ""
     if len(hunt.caught) > 1:
         prey = f", {len(hunt.caught)} prey"
@@ -312,7 +318,7 @@ def summary_figure(hunt: Hunt, scenario: Scenario, path: Path, seed: int | None)
     draw_distance_to_prey(axes[0, 1], hunt, scenario)
     draw_distance_to_obstacles(axes[1, 0], hunt, scenario)
     draw_roles(axes[1, 1], hunt)
-    fig.suptitle(summary_title(hunt, seed))
+    fig.suptitle(summary_title(hunt, seed, scenario.max_iterations))
     return _save(fig, path)
 
 
