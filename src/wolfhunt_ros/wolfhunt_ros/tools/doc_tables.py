@@ -9,6 +9,9 @@ the docs pages hold them as printed, so the documentation cannot drift from the 
 
 from __future__ import annotations
 
+import os
+import sys
+
 from ..core.scenario import PARAM_SECTIONS
 from ..core.schema import Param, params_of
 from ..graph.params import CoordinatorParams, HunterParams, WorldParams
@@ -66,8 +69,7 @@ def topic_table() -> str:
 
 
 if __name__ == "__main__":
-    print(scenario_table())
-    print()
-    print(node_table())
-    print()
-    print(topic_table())
+    try:
+        print(f"{scenario_table()}\n\n{node_table()}\n\n{topic_table()}", flush=True)
+    except BrokenPipeError:  # `| head`: the reader has what it wanted
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
