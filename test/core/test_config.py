@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import copy
-import math
 
 import pytest
 import yaml
@@ -115,7 +114,7 @@ CASES = [
     (("robots", 2, "heading"), 1.0, "robots[2].heading", "robot.drive is holonomic"),
     (("robots", 0, "start"), [19.9, 12.0], "robots[0].start", "(robot.radius 0.2) across a wall"),
     (("robots", 0, "start"), [0.1, 12.0], "robots[0].start", "across a wall"),
-    (("capture",), {"radius": 0.2}, "capture.radius", "cannot hold capture.min_hunters = 3"),
+    (("robot",), {"radius": 10.5}, "robot.radius", "does not fit in the workspace"),
 ]
 
 
@@ -129,10 +128,11 @@ def test_bad_input_names_field_problem_and_allowed(paper_dict, path, value, fiel
     assert info.value.allowed
 
 
-def test_a_body_just_inside_the_walls_and_a_ring_just_wide_enough_are_allowed(paper_dict):
+def test_a_body_just_inside_the_walls_and_a_capture_no_body_can_make_are_allowed(paper_dict):
     data = edit(edit(paper_dict, ("robots", 0, "start"), [19.8, 12.0]),
-                ("capture",), {"radius": 0.2 / math.sin(math.pi / 3) + 1e-9})
-    assert scenario_from_dict(data).robots[0].start == (19.8, 12.0)
+                ("capture",), {"radius": 0.01})  # a hunt that cannot end: the tests' soak
+    scenario = scenario_from_dict(data)
+    assert scenario.robots[0].start == (19.8, 12.0) and scenario.capture.radius == 0.01
 
 
 def test_the_too_large_default_antagonism_of_three_robots_says_it_is_the_default(paper_dict):
@@ -140,8 +140,8 @@ def test_the_too_large_default_antagonism_of_three_robots_says_it_is_the_default
     with pytest.raises(ConfigError) as info:
         scenario_from_dict(three)
     assert info.value.field_path == "wsa.antagonism"
-    assert info.value.problem == ("2.0 (the default: set wsa.antagonism) is out of range for "
-                                  "N = 3 robots")
+    assert info.value.problem == ("2.0 is out of range for N = 3 robots (2.0 is also the "
+                                  "default, taken when wsa.antagonism is not given)")
     assert info.value.allowed == "a number in [1, N/2] = [1, 1.5]"
     three["wsa"] = {"antagonism": 1.5}
     assert scenario_from_dict(three).wsa.antagonism == 1.5
@@ -191,6 +191,18 @@ def test_a_key_given_twice_is_refused_with_its_place(tmp_path, text, field, line
         load_scenario(config)
     assert info.value.field_path == field
     assert lines in info.value.problem
+
+
+def test_aliases_that_nest_or_refer_to_themselves_are_read_in_their_own_size(tmp_path):
+    config = tmp_path / "aliases.yaml"
+    config.write_text("seed: &a [*a]\n")  # a list that holds itself
+    with pytest.raises(ConfigError, match="workspace: missing"):
+        load_scenario(config)
+    laughs = ["a0: &a0 [x, x, x, x, x, x, x, x, x, x]"]  # 10^9 items, were it expanded
+    laughs += [f"a{i}: &a{i} [{', '.join([f'*a{i - 1}'] * 10)}]" for i in range(1, 10)]
+    config.write_text("\n".join(laughs) + "\n")
+    with pytest.raises(ConfigError, match="a0: unknown key"):
+        load_scenario(config)
 
 
 def test_the_cli_refuses_a_binary_config_in_one_line(tmp_path, capsys):

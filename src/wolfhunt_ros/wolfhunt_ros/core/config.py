@@ -170,6 +170,11 @@ def scenario_from_dict(data: Any) -> Scenario:
                                           POSITIVE)))
 
     robot_params = _section(RobotParams, data.get("robot", {}), "robot")
+    narrowest = min(workspace.x_max - workspace.x_min, workspace.y_max - workspace.y_min)
+    if 2.0 * robot_params.radius > narrowest:
+        raise ConfigError("robot.radius", f"{robot_params.radius!r}: a body this wide does "
+                          "not fit in the workspace", f"at most half the workspace's "
+                          f"narrower side, {0.5 * narrowest!r}")
 
     def check_free(point: tuple[float, float], path: str, clearance: float) -> None:
         if not workspace.contains(point):
@@ -212,9 +217,9 @@ def scenario_from_dict(data: Any) -> Scenario:
         if not (workspace.x_min + body <= start[0] <= workspace.x_max - body
                 and workspace.y_min + body <= start[1] <= workspace.y_max - body):
             raise ConfigError(f"{path}.start", f"{list(start)} puts the robot's body "
-                              f"(robot.radius {body:g}) across a wall",
-                              f"x in [{workspace.x_min + body:g}, {workspace.x_max - body:g}], "
-                              f"y in [{workspace.y_min + body:g}, {workspace.y_max - body:g}]")
+                              f"(robot.radius {body!r}) across a wall",
+                              f"x in [{workspace.x_min + body!r}, {workspace.x_max - body!r}], "
+                              f"y in [{workspace.y_min + body!r}, {workspace.y_max - body!r}]")
         for j, other in enumerate(robots):
             if math.dist(start, other.start) < 2.0 * robot_params.radius:
                 raise ConfigError(f"{path}.start", f"{list(start)} overlaps robots[{j}] "
@@ -255,20 +260,10 @@ def _check_cross_fields(scenario: Scenario) -> None:
                           f"capture.min_hunters = {scenario.capture.min_hunters}{prey}",
                           f"at least {needed} robots")
     if wsa.antagonism > n / 2:
-        default = " (the default: set wsa.antagonism)" \
-            if wsa.antagonism == WsaParams().antagonism else ""
-        raise ConfigError("wsa.antagonism", f"{wsa.antagonism!r}{default} is out of range "
-                          f"for N = {n} robots", f"a number in [1, N/2] = [1, {n / 2:g}]")
-    capture, radius = scenario.capture, scenario.robot.radius
-    if capture.min_hunters <= 6 and capture.radius * math.sin(math.pi / capture.min_hunters) \
-            < radius:
-        # k points within ρ of the prey are at best a regular k-gon on the circle (k <= 6),
-        # 2 ρ sin(π/k) apart: the bodies must fit, 2 r apart.
-        need = radius / math.sin(math.pi / capture.min_hunters)
-        raise ConfigError("capture.radius", f"{capture.radius!r} cannot hold "
-                          f"capture.min_hunters = {capture.min_hunters} robots of "
-                          f"robot.radius {radius:g} around the prey",
-                          f"at least robot.radius / sin(π / min_hunters) = {need:.4g}")
+        default = f" ({wsa.antagonism!r} is also the default, taken when wsa.antagonism is " \
+            "not given)" if wsa.antagonism == WsaParams().antagonism else ""
+        raise ConfigError("wsa.antagonism", f"{wsa.antagonism!r} is out of range for N = {n} "
+                          f"robots{default}", f"a number in [1, N/2] = [1, {n / 2:g}]")
     for key in ("sector_low", "sector_high"):
         value = getattr(wsa, key)
         if value > wsa.directions:
@@ -291,6 +286,7 @@ def _check_cross_fields(scenario: Scenario) -> None:
         raise ConfigError("sensing.yaw_noise", f"{scenario.sensing.yaw_noise!r} is a "
                           "heading's noise, and holonomic robots publish no heading",
                           "0 with robot.drive holonomic, or robot.drive diff_drive")
+    radius = scenario.robot.radius
     if world.track >= 2.0 * radius:
         raise ConfigError("world.track", f"{world.track!r} puts the wheels outside the body "
                           f"(robot.radius {radius:g})", f"below 2 x robot.radius = "
@@ -448,7 +444,7 @@ def scenario_from_text(text: str, source: str) -> Scenario:
     try:
         node = yaml.compose(text, Loader=yaml.SafeLoader)
         if node is not None:
-            _check_unique_keys(node, "")
+            _check_unique_keys(node)
         data = yaml.safe_load(text)
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
@@ -463,22 +459,32 @@ def scenario_from_text(text: str, source: str) -> Scenario:
     return scenario_from_dict(data)
 
 
-def _check_unique_keys(node: yaml.Node, path: str) -> None:
-    """Refuse a key given twice in one mapping (YAML's loader would keep the last)."""
-    if isinstance(node, yaml.MappingNode):
-        seen: dict[str, int] = {}
-        for key_node, value_node in node.value:
-            key = str(key_node.value)
-            where = f"{path}.{key}" if path else key
-            line = key_node.start_mark.line + 1
-            if key in seen:
-                raise ConfigError(where, f"given twice (lines {seen[key]} and {line}): "
-                                  "only the last would count", "each key once")
-            seen[key] = line
-            _check_unique_keys(value_node, where)
-    elif isinstance(node, yaml.SequenceNode):
-        for i, item in enumerate(node.value):
-            _check_unique_keys(item, f"{path}[{i}]")
+def _check_unique_keys(root: yaml.Node) -> None:
+    """Refuse a key given twice in one mapping (YAML's loader would keep the last).
+
+    Each node is looked at once: an alias (``*a``) is the node it names, so that a
+    document whose aliases nest or refer to themselves is walked in its own size.
+    """
+    seen_nodes: set[int] = set()
+    todo: list[tuple[yaml.Node, str]] = [(root, "")]
+    while todo:
+        node, path = todo.pop()
+        if id(node) in seen_nodes:
+            continue
+        seen_nodes.add(id(node))
+        if isinstance(node, yaml.MappingNode):
+            lines: dict[str, int] = {}
+            for key_node, value_node in node.value:
+                key = str(key_node.value)
+                where = f"{path}.{key}" if path else key
+                line = key_node.start_mark.line + 1
+                if key in lines:
+                    raise ConfigError(where, f"given twice (lines {lines[key]} and {line}): "
+                                      "only the last would count", "each key once")
+                lines[key] = line
+                todo.append((value_node, where))
+        elif isinstance(node, yaml.SequenceNode):
+            todo.extend((item, f"{path}[{i}]") for i, item in enumerate(node.value))
 
 
 def config_file(name: str) -> Path:
