@@ -32,6 +32,9 @@ def test_each_watched_topic_has_the_one_node_of_the_design():
     # Another world's topics are not watched: its node may have any name.
     brains = expected_publishers(PAPER, world=False)
     assert set(brains) == {topic for topic, node in expected.items() if node != WORLD}
+    # Poses read from other topics are not watched; the world's own others still are.
+    assert set(expected_publishers(PAPER, poses=False)) == {
+        *brains, "/wolfhunt/status", "/wolfhunt/step", "/clock"}
 
 
 def test_every_other_node_and_a_second_of_the_expected_name_are_foreign():

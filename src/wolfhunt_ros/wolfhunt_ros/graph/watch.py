@@ -83,13 +83,15 @@ class Foreign:
         return full_name(self.node, self.namespace)
 
 
-def expected_publishers(scenario: Scenario, world: bool = True) -> dict[str, tuple[str, str]]:
+def expected_publishers(scenario: Scenario, world: bool = True,
+                        poses: bool = True) -> dict[str, tuple[str, str]]:
     """Each watched topic of the graph and the one node the design has publish on it.
 
     A robot's ``cmd_vel`` and ``decision``: its hunter; the roles: the coordinator. With
-    ``world`` (the graph's own world on the graph's own topics), the status, the step,
-    ``/clock`` and every robot's and prey's ``pose`` and ``odom``: the world. Another
-    world's (``run_demo.sh --no-world``) are not watched: its node may have any name.
+    ``world`` (the graph's own), the status, the step and ``/clock``: the world, and with
+    ``poses`` too (read from the graph's own topics) every robot's and prey's ``pose`` and
+    ``odom``. Another world's (``run_demo.sh --no-world``) are not watched: its node may
+    have any name.
     """
     expected: dict[str, tuple[str, str]] = {ROLES.name: COORDINATOR}
     for robot in scenario.robot_names:
@@ -98,6 +100,8 @@ def expected_publishers(scenario: Scenario, world: bool = True) -> dict[str, tup
     if not world:
         return expected
     expected.update({STATUS.name: WORLD, STEP.name: WORLD, CLOCK.name: WORLD})
+    if not poses:
+        return expected
     for robot in scenario.robot_names:
         expected[ROBOT_POSE.of(robot)] = expected[ROBOT_ODOM.of(robot)] = WORLD
     for k in range(len(scenario.target.starts)):

@@ -78,11 +78,11 @@ class CoordinatorNode(Node):
         self.lockstep = self.params.lockstep
         self.coordinator = Coordinator(self.scenario)
         self.guard = InputGuard(self)
-        ours = (not self.params.end_path  # against another world: its topics are its own
-                and self.params.robot_pose_topic in (ROBOT_POSE.name, ROBOT_ODOM.name)
+        # Against another world (end_path) its topics are its own, under any node's name.
+        ours = (self.params.robot_pose_topic in (ROBOT_POSE.name, ROBOT_ODOM.name)
                 and self.params.target_pose_topic in (PREY_POSE.name, PREY_ODOM.name))
-        self.traffic = Traffic(self, self.guard, expected_publishers(self.scenario, ours),
-                               self._on_foreign)
+        self.traffic = Traffic(self, self.guard, expected_publishers(
+            self.scenario, world=not self.params.end_path, poses=ours), self._on_foreign)
         # Real time: a prey is caught when the capture holds with this much to spare.
         self.margin = 0.5 * fitness_tolerance(self.scenario, self.lockstep)
         self.claims = EndClaims(self.scenario, self.params.pose_timeout, self.lockstep)
