@@ -101,4 +101,4 @@ def _draw(trace_path: Path, scenario: Scenario, path: Path) -> None:
     from ..tools.plot import Hunt, summary_figure  # noqa: PLC0415 - matplotlib only when drawing
 
     summary_figure(Hunt.from_trace(read_jsonl(trace_path), scenario), scenario, path,
-                   scenario.seed)
+                   scenario.seed, scenario.max_iterations)

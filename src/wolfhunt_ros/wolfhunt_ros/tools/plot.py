@@ -307,10 +307,12 @@ def summary_title(hunt: Hunt, seed: int | None, limit: int | None = None) -> str
     return f"{len(hunt.names)} robots{prey}{run}: {outcome}"
 
 
-def summary_figure(hunt: Hunt, scenario: Scenario, path: Path, seed: int | None) -> Path:
+def summary_figure(hunt: Hunt, scenario: Scenario, path: Path, seed: int | None,
+                   limit: int | None = None) -> Path:
     """``hunt.png``: trajectories, distance to the prey, to the obstacles, and roles.
 
-    ``seed`` is the run's (``None``: not known, and not in the title).
+    ``seed`` and ``limit`` (its iteration limit) are the run's (``None``: not known, and not
+    in the title).
     """
     fig, axes = plt.subplots(2, 2, figsize=(FIGSIZE[0] * 1.5, FIGSIZE[1] * 1.5), dpi=DPI,
                              layout="constrained")
@@ -318,7 +320,7 @@ def summary_figure(hunt: Hunt, scenario: Scenario, path: Path, seed: int | None)
     draw_distance_to_prey(axes[0, 1], hunt, scenario)
     draw_distance_to_obstacles(axes[1, 0], hunt, scenario)
     draw_roles(axes[1, 1], hunt)
-    fig.suptitle(summary_title(hunt, seed, scenario.max_iterations))
+    fig.suptitle(summary_title(hunt, seed, limit))
     return _save(fig, path)
 
 
@@ -375,10 +377,10 @@ def animate(hunt: Hunt, scenario: Scenario, path: Path, fps: int = 4) -> Path:
 
 
 def render_all(hunt: Hunt, scenario: Scenario, out: Path, seed: int | None,
-               gif: bool = True) -> list[Path]:
+               gif: bool = True, limit: int | None = None) -> list[Path]:
     """Every figure of the module docstring, into ``out``; return the files written.
 
-    ``seed`` is the run's, for ``hunt.png``'s title (``None``: not known).
+    ``seed`` and ``limit`` are the run's, for ``hunt.png``'s title (``None``: not known).
     """
     out.mkdir(parents=True, exist_ok=True)
     written = []
@@ -392,7 +394,7 @@ def render_all(hunt: Hunt, scenario: Scenario, out: Path, seed: int | None,
         fig, ax = _figure()
         draw(ax)
         written.append(_save(fig, out / f"{name}.png"))
-    written.append(summary_figure(hunt, scenario, out / "hunt.png", seed))
+    written.append(summary_figure(hunt, scenario, out / "hunt.png", seed, limit))
     if gif:
         written.append(animate(hunt, scenario, out / "hunt.gif"))
     return written
@@ -517,7 +519,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         hunt, scenario, beside, seed = load_input(Path(args.input), args.config)
         out = Path(args.out) if args.out else beside
         try:
-            written = render_all(hunt, scenario, out, seed, gif=not args.no_gif)
+            # The iteration limit is the run's unless --config tells the scenario
+            # (wolfhunt-sim --max-iterations may have overridden the config's).
+            limit = None if args.config else scenario.max_iterations
+            written = render_all(hunt, scenario, out, seed, gif=not args.no_gif, limit=limit)
         except OSError as exc:
             raise ConfigError("--out", f"{out} cannot be written ({exc.strerror})",
                               "a writable folder") from None
