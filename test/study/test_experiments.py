@@ -174,11 +174,7 @@ def _children(pid: int) -> list[int]:
 
 def _alive(pid: int) -> bool:
     """Whether ``pid`` runs (a zombie, dead but not yet reaped, does not)."""
-    try:
-        state = Path(f"/proc/{pid}/stat").read_text().rpartition(")")[2].split()[0]
-    except OSError:
-        return False
-    return state != "Z"
+    return _state(pid) not in ("gone", "Z")
 
 
 def _poll(predicate, what: str) -> None:
@@ -226,6 +222,37 @@ def test_a_signal_to_the_whole_process_group_stops_the_runs(tmp_path):
     assert "interrupted: 0 of 2 runs" in err
     assert not json.loads((out / "summary.json").read_text())["complete"]
     assert not any(_alive(worker) for worker in workers)  # joined
+
+
+def _state(pid: int) -> str:
+    try:
+        return Path(f"/proc/{pid}/stat").read_text().rpartition(")")[2].split()[0]
+    except OSError:
+        return "gone"
+
+
+def test_a_worker_the_pool_respawned_stops_as_the_first_ones_do(tmp_path):
+    """A worker that died (a crash, the OOM killer) is forked again by the pool's thread."""
+    with _never_ending_experiment(tmp_path / "out") as (proc, workers):
+        busy: list[int] = []
+
+        def running() -> bool:  # the one worker with the runs; the other waits for a task
+            busy[:] = [w for w in workers if _state(w) == "R"]
+            return len(busy) == 1
+        _poll(running, "the worker with the runs to run")
+        os.kill(busy[0], signal.SIGKILL)
+        first = set(workers)
+
+        def respawned() -> bool:
+            new = [w for w in _children(proc.pid) if os.getpgid(w) == w and w not in first]
+            workers.extend(new)
+            return bool(new)
+        _poll(respawned, "the pool to fork a worker again")
+        os.kill(proc.pid, signal.SIGTERM)
+        _, err = proc.communicate(timeout=WAIT_SEC)
+    assert proc.returncode == 1, err
+    assert "interrupted: 0 of 2 runs" in err
+    assert not any(_alive(worker) for worker in workers)
 
 
 def test_a_parent_killed_outright_leaves_no_worker_behind(tmp_path):

@@ -29,12 +29,13 @@ figures, says so, and exits 1. Bad input exits 2.
 from __future__ import annotations
 
 import argparse
-import ctypes
 import dataclasses
 import multiprocessing
+import multiprocessing.connection
 import os
 import signal
 import sys
+import threading
 import time
 from collections.abc import Callable, Iterable, Iterator, Sequence
 from dataclasses import dataclass
@@ -142,23 +143,24 @@ def _run_indexed(item: tuple[int, Job]) -> tuple[int, RunRow]:
     return item[0], run_job(item[1])
 
 
-#: prctl(2)'s option: the signal a process gets when its parent dies (linux/prctl.h).
-PR_SET_PDEATHSIG = 1
-
-
-def _worker_init(parent: int) -> None:
+def _worker_init() -> None:
     # The parent handles Ctrl-C and SIGTERM; a worker is stopped by the pool. A worker is
     # in a process group of its own, so that a signal to the parent's group (a terminal's
     # Ctrl-C, `timeout`, a CI's stop) reaches the parent alone: a worker killed while it
     # holds the pool's task queue lock would hang the parent's Pool.terminate forever.
-    # Out of the group, it dies with its parent by the kernel's word (PR_SET_PDEATHSIG),
-    # so that a parent killed outright (SIGKILL) leaves no worker behind.
+    # Out of the group, it ends when its parent does (a parent killed outright, SIGKILL,
+    # leaves no worker behind): its parent's sentinel, a pipe, is closed by the parent's end.
     os.setpgrp()
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
-    ctypes.CDLL(None, use_errno=True).prctl(PR_SET_PDEATHSIG, signal.SIGKILL)
-    if os.getppid() != parent:  # the parent died before the line above
-        os._exit(1)
+    parent = multiprocessing.parent_process()
+    if parent is not None:
+        threading.Thread(target=_end_with, args=(parent.sentinel,), daemon=True).start()
+
+
+def _end_with(sentinel: int) -> None:
+    multiprocessing.connection.wait([sentinel])
+    os._exit(1)
 
 
 def _raise_interrupt(signum: int, frame: FrameType | None) -> None:
@@ -181,8 +183,7 @@ class LocalBackend:
         """Start the pool; its ``imap``."""
         if self.jobs == 1:
             return map
-        pool = self._pool = multiprocessing.Pool(self.jobs, initializer=_worker_init,
-                                                 initargs=(os.getpid(),))
+        pool = self._pool = multiprocessing.Pool(self.jobs, initializer=_worker_init)
         return lambda function, items: pool.imap_unordered(function, items, chunksize=CHUNK)
 
     def __exit__(self, *exc: object) -> None:
