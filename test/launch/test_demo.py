@@ -171,6 +171,9 @@ def test_a_demo_with_imperfect_poses_passes_its_bag_check(tmp_path, config, monk
     assert "the whole run (with the poses the team was sent: sensing is on)" in output
     assert ("lockstep, engine kinematic, sensing pose_noise 0.05, pose_delay 0.1, pose_drop "
             "0.1, ROS_DOMAIN_ID=") in output.splitlines()[0]
+    # It started on the recorder's handshake, its writers matched, not on its start timeout.
+    world_log = (out / "logs" / "world.log").read_text()
+    assert "is ready" in world_log and "start timeout" not in world_log
     expected = run(with_sensing(load_scenario(config), sensing), 1)
     assert read_jsonl(out / "trace.jsonl") == expected.trace
     assert trace_from_bag(out / "bag") != expected.trace  # the bag's poses are not the truth

@@ -154,8 +154,9 @@ class WorldParams(CommonParams):
     wait_for_recorder: str = param("", description="Bag folder of a recorder to wait for "
                                    "before the first step: the hunt starts once a recorder "
                                    "announces this folder on /wolfhunt/recorder/ready, i.e. "
-                                   "that it hears every topic (empty: no wait; the "
-                                   "start_timeout still applies).")
+                                   "that it hears every topic, and each of the world's "
+                                   "publishers has matched the recorder's reader (empty: no "
+                                   "wait; the start_timeout still applies).")
 
 
 @dataclass(frozen=True)

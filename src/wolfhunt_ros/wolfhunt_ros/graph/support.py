@@ -270,6 +270,35 @@ def subscribe_poses(node: Node, scenario: Scenario, params: BrainParams,
     return topics
 
 
+def matched_reader(node: Node, publisher: Any, reader: str) -> bool:
+    """Whether ``node``'s ``publisher`` has matched the reader of the node named ``reader``.
+
+    A match is made on each side apart, and rclpy counts a writer's matches without naming
+    them: the count must reach every reader of the topic the graph shows that can match
+    (its type, a compatible QoS), ``reader``'s among them.
+    """
+    msg_type, offered = publisher.msg_type, publisher.qos_profile
+    ours = f"{msg_type.__module__.split('.')[0]}/msg/{msg_type.__name__}"
+    readers = [r for r in node.get_subscriptions_info_by_topic(publisher.topic_name)
+               if r.topic_type == ours and _can_match(offered, r.qos_profile)]
+    return any(r.node_name == reader for r in readers) \
+        and publisher.get_subscription_count() >= len(readers)
+
+
+def _can_match(offered: QoSProfile, requested: QoSProfile) -> bool:
+    """Whether a reader asking ``requested`` can match a writer offering ``offered``.
+
+    By the two policies the graph's nodes set: a reliable reader does not match a
+    best-effort writer, nor a transient-local reader a volatile one. (rclpy's
+    ``qos_check_compatible`` misreads a discovered endpoint's infinite deadline and lease
+    as set ones.)
+    """
+    return not (offered.reliability == ReliabilityPolicy.BEST_EFFORT
+                and requested.reliability == ReliabilityPolicy.RELIABLE) \
+        and not (offered.durability == DurabilityPolicy.VOLATILE
+                 and requested.durability == DurabilityPolicy.TRANSIENT_LOCAL)
+
+
 def flush_publishers(node: Node, timeout_sec: float = FLUSH_SEC) -> bool:
     """Wait until every subscriber has acknowledged what ``node`` published (bounded).
 

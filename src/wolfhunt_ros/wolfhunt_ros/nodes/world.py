@@ -89,7 +89,7 @@ from ..graph.convert import (
 from ..graph.markers import scene_markers
 from ..graph.params import NodeParameters, ParameterError, WorldParams
 from ..graph.poses import PosePublishers
-from ..graph.support import InputGuard, reader_qos, run_node, topic_qos
+from ..graph.support import InputGuard, matched_reader, reader_qos, run_node, topic_qos
 from ..graph.topics import (
     CLOCK,
     MARKERS,
@@ -258,8 +258,7 @@ class WorldNode(Node):
         # The recorder says it hears every topic; the world's side of each match must be
         # there too: a match is made on each side apart, and a message published before
         # the world's writer matched the recorder's reader is lost to the bag.
-        if not self.recorder_ready or (self.params.wait_for_recorder and not all(
-                self._matched_the_recorder(pub) for pub in self._topic_publishers())):
+        if not self.recorder_ready or self._unmatched():
             return False
         # Where every robot answers every step, each hunter and the coordinator match the
         # stamped poses and the step, so that none of the first step's messages can be lost.
@@ -267,14 +266,15 @@ class WorldNode(Node):
             pub.get_subscription_count() > len(names)
             for pub in (*self.pose_pubs.odoms, self.step_pub))
 
-    def _matched_the_recorder(self, pub: Any) -> bool:
-        """Whether ``pub`` has matched every reader the graph shows, the recorder's among them.
+    def _unmatched(self) -> list[str]:
+        """The topics whose publisher has not matched the awaited recorder's reader yet.
 
         A count alone cannot tell: the hunters' and the coordinator's readers make it too.
         """
-        readers = self.get_subscriptions_info_by_topic(pub.topic_name)
-        return any(r.node_name == RECORDER_NODE for r in readers) \
-            and pub.get_subscription_count() >= len(readers)
+        if not self.params.wait_for_recorder:
+            return []
+        return [pub.topic_name for pub in self._topic_publishers()
+                if not matched_reader(self, pub, RECORDER_NODE)]
 
     def _topic_publishers(self) -> list[Any]:
         return [*self.pose_pubs.publishers, self.clock_pub, self.step_pub, self.status_pub,
@@ -288,9 +288,12 @@ class WorldNode(Node):
             waited = now - self.created
             if self._peers_present() or waited > self.params.start_timeout:
                 if waited > self.params.start_timeout:
-                    self.get_logger().warn("start timeout: starting with the hunters present"
-                                           + ("" if self.recorder_ready
-                                              else ", without the recorder"))
+                    unmatched = self._unmatched() if self.recorder_ready else []
+                    self.get_logger().warn(
+                        "start timeout: starting with the hunters present"
+                        + ("" if self.recorder_ready else ", without the recorder")
+                        + (f", the recorder's reader not matched on {', '.join(unmatched)}"
+                           if unmatched else ""))
                 self.started = True
                 self.started_at = now
                 self.pacer.start()  # real time: the first tick a period after the poses
