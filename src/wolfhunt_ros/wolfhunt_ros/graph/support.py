@@ -12,7 +12,7 @@ import signal
 import sys
 import time
 from collections import Counter
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from types import FrameType
 from typing import Any
 
@@ -40,6 +40,7 @@ from .topics import (
     COMMANDS,
     DECISIONS,
     LATCHED,
+    RECORDER_READY,
     REJECTIONS,
     ROBOT_POSE,
     SENSOR,
@@ -270,19 +271,25 @@ def subscribe_poses(node: Node, scenario: Scenario, params: BrainParams,
     return topics
 
 
-def matched_reader(node: Node, publisher: Any, reader: str) -> bool:
-    """Whether ``node``'s ``publisher`` has matched the reader of the node named ``reader``.
+def unmatched_by_recorder(node: Node, publishers: Iterable[Any]) -> list[str]:
+    """The topics of ``node``'s ``publishers`` whose writer has not matched a recorder yet.
 
-    A match is made on each side apart, and rclpy counts a writer's matches without naming
-    them: the count must reach every reader of the topic the graph shows that can match
-    (its type, a compatible QoS), ``reader``'s among them.
+    A recorder is a node that announces itself on ``/wolfhunt/recorder/ready``. A match is
+    made on each side apart, and rclpy counts a writer's matches without naming them: the
+    count must reach every reader of the topic the graph shows that can match (its type, a
+    compatible QoS), a recorder's among them.
     """
-    msg_type, offered = publisher.msg_type, publisher.qos_profile
-    ours = f"{msg_type.__module__.split('.')[0]}/msg/{msg_type.__name__}"
-    readers = [r for r in node.get_subscriptions_info_by_topic(publisher.topic_name)
-               if r.topic_type == ours and _can_match(offered, r.qos_profile)]
-    return any(r.node_name == reader for r in readers) \
-        and publisher.get_subscription_count() >= len(readers)
+    announcers = {i.node_name for i in node.get_publishers_info_by_topic(RECORDER_READY.name)}
+    unmatched = []
+    for publisher in publishers:
+        msg_type, offered = publisher.msg_type, publisher.qos_profile
+        ours = f"{msg_type.__module__.split('.')[0]}/msg/{msg_type.__name__}"
+        readers = [r for r in node.get_subscriptions_info_by_topic(publisher.topic_name)
+                   if r.topic_type == ours and _can_match(offered, r.qos_profile)]
+        if not (any(r.node_name in announcers for r in readers)
+                and publisher.get_subscription_count() >= len(readers)):
+            unmatched.append(publisher.topic_name)
+    return unmatched
 
 
 def _can_match(offered: QoSProfile, requested: QoSProfile) -> bool:

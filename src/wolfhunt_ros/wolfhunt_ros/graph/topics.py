@@ -147,8 +147,6 @@ MARKERS = GraphTopic(
 SCENARIO = GraphTopic(
     "/wolfhunt/scenario", "std_msgs/msg/String", LATCHED, "world",
     "(recorders, plots: the scenario as YAML)", qos_note="latched")
-#: The recorder's node name (``wolfhunt-record``), whose readers a waiting world matches.
-RECORDER_NODE = "recorder"
 RECORDER_READY = GraphTopic(
     "/wolfhunt/recorder/ready", "std_msgs/msg/String", LATCHED, "recorder (its bag folder)",
     "world (`wait_for_recorder:=<bag folder>`)", qos_note="latched")

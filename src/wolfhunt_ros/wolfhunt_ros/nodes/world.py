@@ -39,14 +39,13 @@ a line per iteration), publishes the final status (which ends the other nodes' r
 ends its run.
 
 With ``wait_for_recorder`` it takes its first step only once that recorder announces it
-hears every topic and each of the world's publishers has matched the recorder's reader
-(a match is made on each side apart). Every command and decision it receives is checked
-first; a bad one is dropped with a throttled warning (a hunter whose commands are dropped
-counts as silent).
-It watches who publishes on the graph's topics (:mod:`~wolfhunt_ros.graph.watch`): each
-publisher the design does not have there is logged and named in the summary's
-``foreign_publishers``, and under ``graph.foreign_publishers: abort`` it ends the run
-(status aborted, exit code 1); the summary's ``rejected`` has what every node rejected.
+hears every topic and each of the world's publishers has matched its reader. Every command
+and decision it receives is checked first; a bad one is dropped with a throttled warning
+(a hunter whose commands are dropped counts as silent). It watches who publishes on the
+graph's topics (:mod:`~wolfhunt_ros.graph.watch`): each publisher the design does not have
+there is logged and named in the summary's ``foreign_publishers``, and under
+``graph.foreign_publishers: abort`` it ends the run (status aborted, exit code 1); the
+summary's ``rejected`` has what every node rejected.
 """
 
 from __future__ import annotations
@@ -89,11 +88,10 @@ from ..graph.convert import (
 from ..graph.markers import scene_markers
 from ..graph.params import NodeParameters, ParameterError, WorldParams
 from ..graph.poses import PosePublishers
-from ..graph.support import InputGuard, matched_reader, reader_qos, run_node, topic_qos
+from ..graph.support import InputGuard, reader_qos, run_node, topic_qos, unmatched_by_recorder
 from ..graph.topics import (
     CLOCK,
     MARKERS,
-    RECORDER_NODE,
     RECORDER_READY,
     ROBOT_CMD_VEL,
     ROBOT_DECISION,
@@ -256,8 +254,7 @@ class WorldNode(Node):
         if self._hunters_present() < len(names) or self.count_publishers(ROLES.name) == 0:
             return False
         # The recorder says it hears every topic; the world's side of each match must be
-        # there too: a match is made on each side apart, and a message published before
-        # the world's writer matched the recorder's reader is lost to the bag.
+        # there too (a match is made on each side apart), or the bag loses a message.
         if not self.recorder_ready or self._unmatched():
             return False
         # Where every robot answers every step, each hunter and the coordinator match the
@@ -267,14 +264,9 @@ class WorldNode(Node):
             for pub in (*self.pose_pubs.odoms, self.step_pub))
 
     def _unmatched(self) -> list[str]:
-        """The topics whose publisher has not matched the awaited recorder's reader yet.
-
-        A count alone cannot tell: the hunters' and the coordinator's readers make it too.
-        """
-        if not self.params.wait_for_recorder:
-            return []
-        return [pub.topic_name for pub in self._topic_publishers()
-                if not matched_reader(self, pub, RECORDER_NODE)]
+        """The topics whose publisher has not matched the awaited recorder's reader yet."""
+        return unmatched_by_recorder(self, self._topic_publishers()) \
+            if self.params.wait_for_recorder else []
 
     def _topic_publishers(self) -> list[Any]:
         return [*self.pose_pubs.publishers, self.clock_pub, self.step_pub, self.status_pub,
@@ -288,12 +280,11 @@ class WorldNode(Node):
             waited = now - self.created
             if self._peers_present() or waited > self.params.start_timeout:
                 if waited > self.params.start_timeout:
-                    unmatched = self._unmatched() if self.recorder_ready else []
-                    self.get_logger().warn(
-                        "start timeout: starting with the hunters present"
-                        + ("" if self.recorder_ready else ", without the recorder")
-                        + (f", the recorder's reader not matched on {', '.join(unmatched)}"
-                           if unmatched else ""))
+                    unmatched = ", ".join(self._unmatched()) if self.recorder_ready else ""
+                    self.get_logger().warn("start timeout: starting with the hunters present"
+                                           + ("" if self.recorder_ready else
+                                              ", without the recorder") + (
+                        f", no recorder matched on {unmatched}" if unmatched else ""))
                 self.started = True
                 self.started_at = now
                 self.pacer.start()  # real time: the first tick a period after the poses

@@ -40,12 +40,12 @@ from ..cli import EXIT_BAD_INPUT, EXIT_INCOMPLETE, counted
 from ..graph.support import (
     StopSignal,
     flush_publishers,
-    matched_reader,
     message_class,
     spin_while,
     topic_qos,
+    unmatched_by_recorder,
 )
-from ..graph.topics import RECORDER_NODE, RECORDER_READY
+from ..graph.topics import RECORDER_READY
 from .bagfile import (
     METADATA,
     BagError,
@@ -149,8 +149,8 @@ class PlayerNode(Node):
     @property
     def ready(self) -> bool:
         """Tell whether playing may start: the awaited recorder hears every topic."""
-        return self.recorder_ready and (self.wait_for_recorder is None or all(
-            matched_reader(self, p, RECORDER_NODE) for p in self.outputs.values()))
+        return self.recorder_ready and (self.wait_for_recorder is None
+                                        or not unmatched_by_recorder(self, self.outputs.values()))
 
     def play(self, messages: Iterable[RawMessage], rate: float, stop: StopSignal) -> int:
         """Publish ``messages`` at their recorded pace times ``rate``; return how many went."""

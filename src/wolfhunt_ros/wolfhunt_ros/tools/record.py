@@ -46,7 +46,7 @@ from std_msgs.msg import String
 
 from ..cli import counted
 from ..graph.support import StopSignal, spin_while, topic_name_problem, topic_qos
-from ..graph.topics import RECORDER_NODE, RECORDER_READY
+from ..graph.topics import RECORDER_READY
 from .bagfile import BagError, BagWriter
 from .raw_topics import RawTopicsNode
 
@@ -91,7 +91,7 @@ class RecorderNode(RawTopicsNode):
     def __init__(self, bag: BagWriter, topics: Sequence[str] | None,
                  required: Sequence[str] = (), discovery_period: float = 0.1,
                  **kwargs: Any) -> None:
-        super().__init__(RECORDER_NODE, topics, RECORD_DEPTH, discovery_period,
+        super().__init__("recorder", topics, RECORD_DEPTH, discovery_period,
                          ignored=(RECORDER_READY.name,), **kwargs)
         self.bag = bag
         self.required = {self.resolve_topic_name(t) for t in required}
