@@ -31,6 +31,7 @@ TOP_LEVEL = {"__init__", "cli"}
 LAYERS = [
     "types",
     "schema",
+    "yamldoc",
     "strategy",
     "fidelity",
     "scenario",

@@ -16,7 +16,7 @@ from wolfhunt_ros.core.engine import run
 from wolfhunt_ros.core.generate import random_scenario
 from wolfhunt_ros.core.io import write_jsonl
 from wolfhunt_ros.core.scenario import Obstacle
-from wolfhunt_ros.tools import plot
+from wolfhunt_ros.tools import plot, plot_input
 
 FIGURE_SIZE = (960, 720)
 SUMMARY_SIZE = (1440, 1080)
@@ -43,7 +43,7 @@ def test_distances_of_a_hand_made_trace(paper):
     # robot at (13, 4), prey at (10, 0): 3-4-5, so 5 m to the prey; the only obstacle is
     # at the prey's place with radius 1, so 5 - 1 = 4 m to its surface.
     scenario = dataclasses.replace(paper, obstacles=(Obstacle((10.0, 0.0), 1.0),))
-    hunt = plot.Hunt.from_trace([line(0, (13.0, 4.0), (10.0, 0.0)),
+    hunt = plot_input.Hunt.from_trace([line(0, (13.0, 4.0), (10.0, 0.0)),
                                  line(1, (10.0, 1.5), (10.0, 0.0))], scenario)
     np.testing.assert_allclose(hunt.distance_to_prey(), [[5.0], [1.5]])
     np.testing.assert_allclose(hunt.obstacle_distance(scenario), [[4.0], [0.5]])
@@ -56,7 +56,7 @@ def test_every_figure_renders_at_its_size_without_a_display(tmp_path, paper, hun
     monkeypatch.delenv("DISPLAY", raising=False)
     # The first iterations: the animation's frames cost the most, and a few are enough.
     trace = hunt_trace[:4]
-    written = plot.render_all(plot.Hunt.from_trace(trace, paper), paper, tmp_path, 1)
+    written = plot.render_all(plot_input.Hunt.from_trace(trace, paper), paper, tmp_path, 1)
     names = {p.name for p in written}
     assert names == {"trajectories.png", "best_cost.png", "distance_to_prey.png",
                      "distance_to_obstacles.png", "roles.png", "hunt.png", "hunt.gif"}
@@ -80,7 +80,7 @@ def test_the_cli_reads_a_run_folder(tmp_path, paper, hunt_trace):
 
 
 def test_the_summary_title_names_the_run_s_seed_only_when_it_is_known(paper):
-    hunt = plot.Hunt.from_trace([line(0, (13.0, 4.0), (10.0, 0.0)),
+    hunt = plot_input.Hunt.from_trace([line(0, (13.0, 4.0), (10.0, 0.0)),
                                  line(1, (10.0, 1.5), (10.0, 0.0))], paper)
     assert plot.summary_title(hunt, 3) == "1 robots, seed 3: not captured after 1 iterations"
     assert plot.summary_title(hunt, None) == "1 robots: not captured after 1 iterations"
@@ -96,16 +96,16 @@ def test_the_seed_is_the_run_s_not_the_config_s(tmp_path, paper):
     trace = tmp_path / "trace.jsonl"
     write_jsonl(trace, run(paper, 3).trace)
     config = str(default_scenario_path())
-    assert plot.load_input(trace, config)[3] is None  # only the config: the seed is unknown
+    assert plot_input.load_input(trace, config)[3] is None  # only the config: the seed is unknown
     (tmp_path / "summary.json").write_text('{"seed": 3}')
-    assert plot.load_input(trace, config)[3] == 3  # the run's summary says it
+    assert plot_input.load_input(trace, config)[3] == 3  # the run's summary says it
     (tmp_path / "summary.json").write_text("not JSON")
-    assert plot.load_input(trace, config)[3] is None
+    assert plot_input.load_input(trace, config)[3] is None
     # A run folder: the scenario.yaml beside the trace is the run's own, with its seed.
     (tmp_path / "summary.json").unlink()
     (tmp_path / "scenario.yaml").write_text(
         default_scenario_path().read_text(encoding="utf-8").replace("seed: 0", "seed: 3"))
-    assert plot.load_input(tmp_path, None)[3] == 3
+    assert plot_input.load_input(tmp_path, None)[3] == 3
 
 
 def test_a_trace_without_its_scenario_is_refused(tmp_path, hunt_trace, capsys):
@@ -183,10 +183,10 @@ def test_an_unwritable_output_folder_is_refused(tmp_path, capsys, hunt_trace):
 def test_diff_drive_robots_are_drawn_as_arrows_along_their_headings(tmp_path, paper):
     scenario = with_drive(paper, "diff_drive")
     trace = run(scenario, 1).trace
-    hunt = plot.Hunt.from_trace(trace, scenario)
+    hunt = plot_input.Hunt.from_trace(trace, scenario)
     assert hunt.headings is not None and hunt.headings.shape == (len(trace), 4)
     assert hunt.headings[0].tolist() == [trace[0]["robots"][n]["heading"] for n in hunt.names]
-    assert plot.Hunt.from_trace(run(paper, 1).trace, paper).headings is None
+    assert plot_input.Hunt.from_trace(run(paper, 1).trace, paper).headings is None
     fig, ax = plot.plt.subplots()
     plot.draw_trajectories(ax, hunt, scenario)
     start, end = (c for c in ax.collections if isinstance(c, plot.Quiver))
@@ -196,7 +196,7 @@ def test_diff_drive_robots_are_drawn_as_arrows_along_their_headings(tmp_path, pa
     np.testing.assert_allclose(start.V, np.sin(hunt.headings[0]))
     plot.plt.close(fig)
     # The animation draws the arrows too: its first frames are enough.
-    start = plot.Hunt.from_trace(trace[:3], scenario)
+    start = plot_input.Hunt.from_trace(trace[:3], scenario)
     with Image.open(plot.animate(start, scenario, tmp_path / "hunt.gif")) as image:
         assert image.size == GIF_SIZE and image.n_frames == 3
 
@@ -211,7 +211,7 @@ def two_prey_line(iteration, robot, prey, targets, caught):
 def test_with_several_prey_each_robot_is_measured_to_its_own_prey(paper):
     # robot a hunts prey 1 at (10, 0) from (13, 4): 5 m (3-4-5); prey 0 is caught at
     # iteration 1, where a has turned to prey 0 at (0, 0) from (3, 4): 5 m again.
-    hunt = plot.Hunt.from_trace([
+    hunt = plot_input.Hunt.from_trace([
         two_prey_line(0, (13.0, 4.0), 1, [(0.0, 0.0), (10.0, 0.0)], [None, None]),
         two_prey_line(1, (3.0, 4.0), 0, [(0.0, 0.0), (10.0, 1.0)], [1, None])], paper)
     np.testing.assert_allclose(hunt.distance_to_prey(), [[5.0], [5.0]])
@@ -225,7 +225,7 @@ def test_with_several_prey_each_robot_is_measured_to_its_own_prey(paper):
 def test_a_two_prey_hunt_is_drawn(tmp_path):
     scenario = random_scenario(0, 6, 6, n_prey=2)
     result = run(scenario, 0)
-    hunt = plot.Hunt.from_trace(result.trace, scenario)
+    hunt = plot_input.Hunt.from_trace(result.trace, scenario)
     assert hunt.caught == tuple(p["capture_iteration"] for p in result.summary["prey"])
     assert hunt.captured == result.summary["captured"]
     with Image.open(plot.summary_figure(hunt, scenario, tmp_path / "hunt.png", 0)) as image:

@@ -38,7 +38,7 @@ from wolfhunt_ros.tools.bagfile import (
     read_bag,
 )
 from wolfhunt_ros.tools.bagtrace import trace_from_bag
-from wolfhunt_ros.tools.plot import scenario_of_bag
+from wolfhunt_ros.tools.plot_input import scenario_of_bag
 from wolfhunt_ros.tools.record import RecorderNode, _record
 
 #: Bounded waits, generous for a loaded 2-core machine.

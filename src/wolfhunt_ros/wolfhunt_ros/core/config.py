@@ -27,8 +27,6 @@ from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-import yaml
-
 from .fidelity import ENGINES, SensingParams
 from .scenario import (
     DIFF_DRIVE,
@@ -48,6 +46,7 @@ from .scenario import (
 )
 from .schema import POSITIVE, Bound, ConfigError, params_of
 from .strategy import DEFAULT_STRATEGY, STRATEGIES
+from .yamldoc import load_yaml
 
 TOP_LEVEL_KEYS = ("workspace", "target", "robots", "obstacles", "seed", "max_iterations",
                   "strategy")
@@ -441,15 +440,7 @@ def load_scenario(path: str | Path) -> Scenario:
 
 def scenario_from_text(text: str, source: str) -> Scenario:
     """Parse and validate a scenario's YAML ``text`` (from ``source``, named in errors)."""
-    try:
-        node = yaml.compose(text, Loader=yaml.SafeLoader)
-        if node is not None:
-            _check_unique_keys(node)
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
-        raise ConfigError(source, f"is not valid YAML{where}", "a YAML mapping") from None
+    data = load_yaml(text, source)
     if data is None:
         raise ConfigError(source, "is empty", "a YAML mapping with keys "
                           + ", ".join(TOP_LEVEL_KEYS))
@@ -457,34 +448,6 @@ def scenario_from_text(text: str, source: str) -> Scenario:
         raise ConfigError(source, f"expected a mapping, got {data!r}",
                           "a YAML mapping with keys " + ", ".join(TOP_LEVEL_KEYS))
     return scenario_from_dict(data)
-
-
-def _check_unique_keys(root: yaml.Node) -> None:
-    """Refuse a key given twice in one mapping (YAML's loader would keep the last).
-
-    Each node is looked at once: an alias (``*a``) is the node it names, so that a
-    document whose aliases nest or refer to themselves is walked in its own size.
-    """
-    seen_nodes: set[int] = set()
-    todo: list[tuple[yaml.Node, str]] = [(root, "")]
-    while todo:
-        node, path = todo.pop()
-        if id(node) in seen_nodes:
-            continue
-        seen_nodes.add(id(node))
-        if isinstance(node, yaml.MappingNode):
-            lines: dict[str, int] = {}
-            for key_node, value_node in node.value:
-                key = str(key_node.value)
-                where = f"{path}.{key}" if path else key
-                line = key_node.start_mark.line + 1
-                if key in lines:
-                    raise ConfigError(where, f"given twice (lines {lines[key]} and {line}): "
-                                      "only the last would count", "each key once")
-                lines[key] = line
-                todo.append((value_node, where))
-        elif isinstance(node, yaml.SequenceNode):
-            todo.extend((item, f"{path}[{i}]") for i, item in enumerate(node.value))
 
 
 def config_file(name: str) -> Path:
