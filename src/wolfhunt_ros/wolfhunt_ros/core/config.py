@@ -185,6 +185,12 @@ def scenario_from_dict(data: Any) -> Scenario:
                 raise ConfigError(path, f"{list(point)} is inside obstacles[{j}]",
                                   "a point farther than radius (+ robot radius) "
                                   "from every obstacle centre")
+        x_low, x_high = workspace.x_min + clearance, workspace.x_max - clearance
+        y_low, y_high = workspace.y_min + clearance, workspace.y_max - clearance
+        if not (x_low <= point[0] <= x_high and y_low <= point[1] <= y_high):
+            raise ConfigError(path, f"{list(point)} puts the robot's body "
+                              f"(robot.radius {clearance!r}) across a wall",
+                              f"x in [{x_low!r}, {x_high!r}], y in [{y_low!r}, {y_high!r}]")
 
     target_raw = _mapping(_required(data, "target", ""), "target", ["start", "max_step"])
     target = TargetSpec(
@@ -212,13 +218,6 @@ def scenario_from_dict(data: Any) -> Scenario:
                               "any other name")
         start = _point(_required(rb, "start", path), f"{path}.start")
         check_free(start, f"{path}.start", robot_params.radius)
-        body = robot_params.radius
-        if not (workspace.x_min + body <= start[0] <= workspace.x_max - body
-                and workspace.y_min + body <= start[1] <= workspace.y_max - body):
-            raise ConfigError(f"{path}.start", f"{list(start)} puts the robot's body "
-                              f"(robot.radius {body!r}) across a wall",
-                              f"x in [{workspace.x_min + body!r}, {workspace.x_max - body!r}], "
-                              f"y in [{workspace.y_min + body!r}, {workspace.y_max - body!r}]")
         for j, other in enumerate(robots):
             if math.dist(start, other.start) < 2.0 * robot_params.radius:
                 raise ConfigError(f"{path}.start", f"{list(start)} overlaps robots[{j}] "
