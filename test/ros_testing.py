@@ -145,6 +145,19 @@ def spin_until(
     return True
 
 
+def process_state(pid: int) -> str:
+    """A process's state letter (``R``, ``S``, ``Z`` for a zombie, ...), ``gone`` if none."""
+    try:
+        return Path(f"/proc/{pid}/stat").read_text().rpartition(")")[2].split()[0]
+    except (OSError, IndexError):
+        return "gone"
+
+
+def process_alive(pid: int) -> bool:
+    """Whether ``pid`` runs (a zombie, dead but not yet reaped, does not)."""
+    return process_state(pid) not in ("gone", "Z")
+
+
 def processes_mentioning(text: str) -> list[tuple[int, str]]:
     """``(pid, command line)`` of live processes whose arguments contain ``text``."""
     found = []

@@ -10,6 +10,8 @@ import sys
 import time
 from pathlib import Path
 
+from ros_testing import process_alive
+
 STEPS = Path(__file__).resolve().parents[2] / "scripts" / "setup_steps.sh"
 
 
@@ -67,16 +69,10 @@ def test_ctrl_c_stops_the_step_with_the_set_up(tmp_path):
         assert setup.wait(timeout=60) == 130
         assert "setup: step stopped" in setup.stdout.read()
         deadline = time.monotonic() + 60
-        while Path(f"/proc/{step}").exists() and "zombie" not in _state(step):
+        while process_alive(step):
             assert time.monotonic() < deadline, "the step outlived the set-up"
             time.sleep(0.05)
     finally:
         if setup.poll() is None:
             setup.kill()
 
-
-def _state(pid):
-    try:
-        return Path(f"/proc/{pid}/status").read_text().split("State:")[1].split("\n")[0]
-    except (OSError, IndexError):
-        return "zombie"

@@ -17,6 +17,7 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
+from ros_testing import process_alive, process_state
 from wolfhunt_ros.core.config import default_scenario_path, load_scenario, with_drive
 from wolfhunt_ros.core.engine import run
 from wolfhunt_ros.core.generate import random_scenario
@@ -172,11 +173,6 @@ def _children(pid: int) -> list[int]:
     return found
 
 
-def _alive(pid: int) -> bool:
-    """Whether ``pid`` runs (a zombie, dead but not yet reaped, does not)."""
-    return _state(pid) not in ("gone", "Z")
-
-
 def _poll(predicate, what: str) -> None:
     deadline = time.monotonic() + WAIT_SEC
     while not predicate():
@@ -221,14 +217,7 @@ def test_a_signal_to_the_whole_process_group_stops_the_runs(tmp_path):
     assert proc.returncode == 1, err
     assert "interrupted: 0 of 2 runs" in err
     assert not json.loads((out / "summary.json").read_text())["complete"]
-    assert not any(_alive(worker) for worker in workers)  # joined
-
-
-def _state(pid: int) -> str:
-    try:
-        return Path(f"/proc/{pid}/stat").read_text().rpartition(")")[2].split()[0]
-    except OSError:
-        return "gone"
+    assert not any(process_alive(worker) for worker in workers)  # joined
 
 
 def test_a_worker_the_pool_respawned_stops_as_the_first_ones_do(tmp_path):
@@ -237,7 +226,7 @@ def test_a_worker_the_pool_respawned_stops_as_the_first_ones_do(tmp_path):
         busy: list[int] = []
 
         def running() -> bool:  # the one worker with the runs; the other waits for a task
-            busy[:] = [w for w in workers if _state(w) == "R"]
+            busy[:] = [w for w in workers if process_state(w) == "R"]
             return len(busy) == 1
         _poll(running, "the worker with the runs to run")
         os.kill(busy[0], signal.SIGKILL)
@@ -252,14 +241,14 @@ def test_a_worker_the_pool_respawned_stops_as_the_first_ones_do(tmp_path):
         _, err = proc.communicate(timeout=WAIT_SEC)
     assert proc.returncode == 1, err
     assert "interrupted: 0 of 2 runs" in err
-    assert not any(_alive(worker) for worker in workers)
+    assert not any(process_alive(worker) for worker in workers)
 
 
 def test_a_parent_killed_outright_leaves_no_worker_behind(tmp_path):
     with _never_ending_experiment(tmp_path / "out") as (proc, workers):
         proc.kill()
         proc.wait()
-        _poll(lambda: not any(_alive(w) for w in workers),
+        _poll(lambda: not any(process_alive(w) for w in workers),
               "the workers to die with their parent")
 
 
