@@ -35,10 +35,10 @@ from wolfhunt_ros.tools.bagfile import (
     BagWriter,
     bag_counts,
     open_bag,
+    opened_bag,
     read_bag,
 )
-from wolfhunt_ros.tools.bagtrace import trace_from_bag
-from wolfhunt_ros.tools.plot_input import scenario_of_bag
+from wolfhunt_ros.tools.bagtrace import bag_scenario, trace_from_bag
 from wolfhunt_ros.tools.record import RecorderNode, _record
 
 #: Bounded waits, generous for a loaded 2-core machine.
@@ -99,7 +99,8 @@ def test_a_lockstep_bag_holds_every_message_and_reproduces_the_trace(ros_context
     assert bag_counts(tmp_path / "bag") == recorded
     assert independent_read(tmp_path / "bag") == recorded
     assert trace_from_bag(tmp_path / "bag") == read_jsonl(tmp_path / "trace.jsonl")
-    assert scenario_of_bag(tmp_path / "bag") == graph.world.scenario
+    with opened_bag(tmp_path / "bag") as reader:
+        assert bag_scenario(reader) == graph.world.scenario
 
 
 def recorder_command(bag: Path, *args: str) -> list[str]:

@@ -16,13 +16,12 @@ from typing import Any
 
 import numpy as np
 
-from ..core.config import ConfigError, load_scenario, scenario_from_text
+from ..core.config import ConfigError, load_scenario
 from ..core.io import read_jsonl
 from ..core.scenario import Scenario
 from ..core.trace import RobotRecord, TraceLine, read_trace
-from ..graph.topics import SCENARIO
-from .bagfile import read_bag
-from .bagtrace import trace_from_bag
+from .bagfile import opened_bag
+from .bagtrace import bag_scenario, trace_in
 
 #: A trace's first positions and its scenario's starts agree to this (units; both exact).
 START_TOLERANCE = 1e-6
@@ -108,13 +107,6 @@ class Hunt:
         return gaps.min(axis=2)
 
 
-def scenario_of_bag(path: Path) -> Scenario | None:
-    """The scenario the world published on ``/wolfhunt/scenario`` into the bag, if any."""
-    for m in read_bag(path, [SCENARIO.name]):
-        return scenario_from_text(m.msg.data, f"{path}: {SCENARIO.name}")
-    return None
-
-
 def summary_seed(path: Path) -> int | None:
     """The ``seed`` of the run summary at ``path`` (``None``: no such file, or no seed in it)."""
     try:
@@ -134,14 +126,13 @@ def load_input(path: Path, config: str | None) -> tuple[Hunt, Scenario, Path, in
     """
     if path.is_dir() and (path / "trace.jsonl").is_file():  # a run folder
         path = path / "trace.jsonl"
+    seed: int | None
     if path.is_dir():
-        trace = trace_from_bag(path)
-        recorded = scenario_of_bag(path)
+        with opened_bag(path) as reader:  # opening a bag takes long: once for both
+            recorded = bag_scenario(reader)  # a bag without one is no bag of a run
+            trace = trace_in(reader, recorded)
         scenario = load_scenario(config) if config else recorded
-        if scenario is None:
-            raise ConfigError("--config", f"the bag {path} has no {SCENARIO.name} message",
-                              "the scenario YAML of the recorded run")
-        seed = None if recorded is None else recorded.seed
+        seed = recorded.seed
     else:
         if not path.is_file():
             raise ConfigError("INPUT", f"{path} does not exist",
