@@ -98,7 +98,8 @@ def _draw_when_told(go: Connection, parents: Connection, trace_path: Path,
 
 
 def _draw(trace_path: Path, scenario: Scenario, path: Path) -> None:
-    from ..tools.plot import Hunt, summary_figure  # noqa: PLC0415 - matplotlib only when drawing
+    from ..tools.plot import summary_figure  # noqa: PLC0415 - matplotlib only when drawing
+    from ..tools.plot_input import Hunt  # noqa: PLC0415
 
     summary_figure(Hunt.from_trace(read_jsonl(trace_path), scenario), scenario, path,
                    scenario.seed, scenario.max_iterations)
