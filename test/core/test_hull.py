@@ -1,4 +1,4 @@
-"""The ``hull`` strategy: eqs. H1-H5 against values worked out by hand, and its promise."""
+"""The ``hull`` strategy: eqs. H1-H6 against values worked out by hand, and its promise."""
 
 from __future__ import annotations
 
@@ -17,6 +17,7 @@ from wolfhunt_ros.core.config import (
 from wolfhunt_ros.core.engine import run
 from wolfhunt_ros.core.geometry import widest_gap
 from wolfhunt_ros.core.hull import (
+    RELEASE_RADIUS,
     BearingKeeper,
     capture_time_bound,
     hold_point,
@@ -26,6 +27,7 @@ from wolfhunt_ros.core.hull import (
     reference_bearings,
     standoff,
 )
+from wolfhunt_ros.core.scenario import Workspace
 
 
 def test_h1_a_prey_inside_the_hull_keeps_every_hunter_on_its_own_bearing():
@@ -99,8 +101,45 @@ def test_h5_the_bound_of_a_slower_prey_and_none_at_equal_speed():
     assert capture_time_bound((0.0, 0.0), hunters, 1.0, 2.0, 2.0, 1.0) == math.inf
 
 
+OPEN = Workspace(-100.0, 100.0, -100.0, 100.0)
+"""Walls no test prey comes near."""
+
+
+def test_h6_a_prey_flush_on_a_wall_is_released_then_held_from_a_fresh_view():
+    keeper = BearingKeeper(0.2, 1.2, 1.2, Workspace(0.0, 20.0, 0.0, 20.0), 0.3)
+    # The prey 0.1 from the wall y = 0 (a robot's radius is 0.3): flush. The hunters on one
+    # side, symmetric about x = 10: H1 spreads the bearings around their mean, π/2, and the
+    # middle hunter holds π/2. Not at its standoff (1.2, s = 3.9 - 0.2 = 3.7) but at the
+    # release radius: s = 8.2, the goal (10, 0.1 + 8.2), away from the prey.
+    flushed = [(15.0, 5.0), (10.0, 4.0), (5.0, 5.0)]
+    assert RELEASE_RADIUS == pytest.approx(8.2)
+    assert keeper.goal((0, 1, 2), 1, flushed, (10.0, 0.1), 0) == pytest.approx((10.0, 8.3))
+    # Off the wall (0.9 more), and now inside the hunters' hull: every bearing is taken
+    # afresh from this view, each hunter's own (H1). Hunter 0 holds atan2(-0.5, 4), not
+    # the -π/6 it was released on; from the prey predicted at (10, 1.9) (H2, a velocity
+    # of 0.9 a step) the bearing is out of its reach: the foot of the perpendicular, s = c.
+    hunters = [(14.0, 0.5), (10.0, 4.0), (6.0, 0.5)]
+    bearing = math.atan2(-0.5, 4.0)
+    c = (14.0 - 10.0) * math.cos(bearing) + (0.5 - 1.9) * math.sin(bearing)
+    expected = (10.0 + c * math.cos(bearing), 1.9 + c * math.sin(bearing))
+    assert keeper.goal((0, 1, 2), 0, hunters, (10.0, 1.0), 1) == pytest.approx(expected)
+    # Held from then on: a later view of the prey elsewhere changes its bearing no more.
+    later = keeper.goal((0, 1, 2), 0, hunters, (11.0, 1.5), 2)
+    assert math.atan2(later[1] - 2.0, later[0] - 12.0) == pytest.approx(bearing)
+
+
+def test_hull_releases_a_prey_that_hides_in_a_corner_and_catches_it():
+    # maxmin at the hunters' speed runs to a corner of the paper's scene, where no hull of
+    # robots holds it; held against it, it was never caught (eq. H6's reason).
+    paper = load_scenario(default_scenario_path())
+    scenario = with_hunt_overrides(paper, "hull", "maxmin", 1.0)
+    summary = run(scenario, 0).summary
+    assert summary["captured"]
+    assert summary["collisions"] == 0
+
+
 def test_a_step_seen_again_changes_nothing_and_a_new_pack_starts_afresh():
-    keeper = BearingKeeper(0.2, 1.2, 1.2)
+    keeper = BearingKeeper(0.2, 1.2, 1.2, OPEN, 0.3)
     hunters = [(5.0, 0.0), (-5.0, 1.0), (-5.0, -1.0)]
     assert keeper.goal((0, 1, 2), 0, hunters, (0.0, 0.0), 0) == pytest.approx((4.8, 0.0))
     # the prey moved (0, 0.1): predicted at (0, 0.2), the hunter holds bearing 0 there
@@ -126,7 +165,7 @@ def test_a_prey_at_constant_velocity_never_leaves_the_ring_and_is_caught_in_time
     hunters = np.array([(9.0, 1.0), (-2.0, 7.0), (-6.0, -5.0), (3.0, -11.0)])
     prey = np.zeros(2)
     velocity = ratio * speed * np.array([math.cos(heading), math.sin(heading)])
-    keepers = [BearingKeeper(speed * dt, 0.6 * radius, 1.2) for _ in hunters]
+    keepers = [BearingKeeper(speed * dt, 0.6 * radius, 1.2, OPEN, 0.3) for _ in hunters]
     held = reference_bearings((0.0, 0.0), [tuple(h) for h in hunters])
     bound = capture_time_bound((0.0, 0.0), [tuple(h) for h in hunters], ratio, speed, radius,
                                dt)

@@ -13,7 +13,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from .scenario import Obstacle
+from .scenario import Obstacle, Workspace
 from .types import Array, Point
 
 
@@ -38,6 +38,12 @@ def widest_gap(centre: Point, positions: Array | Sequence[Sequence[float]],
         if b - a > best:
             best, middle = b - a, a + 0.5 * (b - a)
     return best, wrap(middle)
+
+
+def wall_distance(point: Point, workspace: Workspace) -> float:
+    """The distance from ``point`` to the nearest wall of ``workspace``."""
+    return min(point[0] - workspace.x_min, workspace.x_max - point[0],
+               point[1] - workspace.y_min, workspace.y_max - point[1])
 
 
 def in_obstacle(point: Point, obstacles: Sequence[Obstacle]) -> bool:

@@ -20,6 +20,11 @@ control steps it sees them (the prey's velocity is the last two views' differenc
 H2). It is told nothing of the prey's rule, speed or sight; of the coordinator it takes
 only its pack (the roles' members), no ring. Everything is scalar ``math``, so the hunter processes
 compute the same bits as the headless simulator.
+
+**Walls.** A prey flush on a wall (nearer it than a robot's radius) is outside every hull
+of robots, so the proof's premise fails there; the hunters release it (eq. H6), as the
+``encircle`` ring does. The open field's walls are beyond the prey's reach, so there
+eq. H6 never acts.
 """
 
 from __future__ import annotations
@@ -27,13 +32,17 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 
-from .geometry import widest_gap
-from .scenario import ApfParams, Scenario
+from .encircle import RELEASE_EXTRA, STALK_RADIUS
+from .geometry import wall_distance, widest_gap
+from .scenario import ApfParams, Scenario, Workspace
 from .types import Point
 
 STANDOFF_FRACTION = 0.6
 """The standoff, the nearest a hunter comes to the prey, as a fraction of the capture
 radius (the ``encircle`` ring's closing radius too)."""
+RELEASE_RADIUS = STALK_RADIUS + RELEASE_EXTRA
+"""How near the prey the hunters come while it is flush on a wall (eq. H6): where the
+``encircle`` ring waits while it releases the prey (units)."""
 
 
 def hull_spacing(scenario: Scenario, apf: ApfParams) -> float:
@@ -163,15 +172,20 @@ class BearingKeeper:
     :meth:`goal` is called with each control step's view (at most once a step counts;
     a step seen again changes nothing). A new pack (other hunters) takes its bearings
     afresh from the view it is first seen in; a step earlier than the last (a real-time
-    hunter's clock set back by a late decision) forgets the prey's velocity.
+    hunter's clock set back by a late decision) forgets the prey's velocity. ``workspace``
+    and ``body`` (the robots' radius) tell when the prey is flush on a wall (eq. H6).
     """
 
-    def __init__(self, reach: float, standoff: float, spacing: float) -> None:
+    def __init__(self, reach: float, standoff: float, spacing: float, workspace: Workspace,
+                 body: float) -> None:
         self._reach = reach
         self._standoff = standoff
         self._spacing = spacing
+        self._workspace = workspace
+        self._body = body
         self._pack: tuple[int, ...] | None = None
         self._bearings: tuple[float, ...] = ()
+        self._released = False
         self._now: tuple[Point, int] | None = None
         self._before: tuple[Point, int] | None = None
 
@@ -182,10 +196,20 @@ class BearingKeeper:
         :func:`hold_point` on its held bearing (:func:`reference_bearings`), down to its
         standoff (:func:`standoff`, from the hunters' distances to the prey now), from the
         prey's predicted position (:func:`predicted_prey`).
+
+        Eq. H6, the release: while the prey is flush on a wall (nearer it than a robot's
+        radius, where no hull of robots can hold it), the bearings are taken again from
+        every view (:func:`reference_bearings`) and the standoff is at least
+        :data:`RELEASE_RADIUS`: the hunters stand back and let the prey leave the wall. At
+        the first view after it has left, the bearings are taken afresh, from there.
         """
+        flush = wall_distance(prey, self._workspace) < self._body
         if pack != self._pack:
             self._pack, self._now, self._before = pack, None, None
             self._bearings = reference_bearings(prey, hunters)
+        elif flush or self._released:
+            self._bearings = reference_bearings(prey, hunters)
+        self._released = flush
         if self._now is not None and step < self._now[1]:
             self._now = self._before = None
         if self._now is None or step > self._now[1]:
@@ -194,6 +218,7 @@ class BearingKeeper:
         ahead = predicted_prey(self._now[0], None if earlier is None else earlier[0],
                                0 if earlier is None else self._now[1] - earlier[1])
         distances = [math.dist(h, prey) for h in hunters]
+        nearest = RELEASE_RADIUS if flush else self._standoff
         return hold_point(hunters[member], ahead, self._bearings[member], self._reach,
-                          standoff(member, self._bearings, distances, self._standoff,
+                          standoff(member, self._bearings, distances, nearest,
                                    self._spacing))

@@ -137,7 +137,8 @@ class HunterBrain:
         self._keeper = None if self._strategy.targeting != "hull" else BearingKeeper(
             scenario.robot.max_speed * scenario.control_period,
             STANDOFF_FRACTION * scenario.capture.radius,
-            hull_spacing(scenario, hunters_apf(scenario, lag)))
+            hull_spacing(scenario, hunters_apf(scenario, lag)), scenario.workspace,
+            scenario.robot.radius)
 
     def decide(self, iteration: int, positions: Array, target: Point,
                roles: RoleState) -> Decision:

@@ -54,6 +54,7 @@ from ..cli import (
 )
 from ..core.config import ConfigError, default_scenario_path
 from ..core.engine import run
+from ..core.geometry import wall_distance
 from ..core.io import write_json
 from ..core.scenario import Scenario
 from ..core.strategy import STRATEGIES
@@ -98,9 +99,7 @@ def flush(target: tuple[float, float], scenario: Scenario) -> bool:
     The robots' centres keep that far from the walls (their bodies), so the hull of any
     robots lies that far inside: a prey there is never strictly inside it.
     """
-    ws = scenario.workspace
-    return min(target[0] - ws.x_min, ws.x_max - target[0], target[1] - ws.y_min,
-               ws.y_max - target[1]) < scenario.robot.radius
+    return wall_distance(target, scenario.workspace) < scenario.robot.radius
 
 
 def run_job(job: Job) -> RunRow:
