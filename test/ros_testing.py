@@ -173,6 +173,35 @@ def processes_mentioning(text: str) -> list[tuple[int, str]]:
     return found
 
 
+#: How long a process that did not exit in time gets to print its threads' stacks.
+STACKS_SEC = 5.0
+
+
+def exit_codes(procs: dict[str, subprocess.Popen], deadline: float,
+               logs: dict[str, Path]) -> dict[str, int]:
+    """Every process's exit code, once each has ended by ``deadline`` (``time.monotonic``).
+
+    A process still running then fails the test, with its log: it is first sent SIGABRT,
+    on which Python's faulthandler (on in a process started with ``PYTHONFAULTHANDLER=1``
+    in its environment) writes every thread's stack to its log. The failure says where it
+    hung, not only that it did.
+    """
+    codes = {}
+    for name, proc in procs.items():
+        try:
+            codes[name] = proc.wait(timeout=max(deadline - time.monotonic(), 0.0))
+        except subprocess.TimeoutExpired:
+            proc.send_signal(signal.SIGABRT)
+            try:
+                proc.wait(timeout=STACKS_SEC)
+            except subprocess.TimeoutExpired:
+                pass
+            tail = logs[name].read_text(errors="replace")[-20000:]
+            raise AssertionError(f"{name} did not exit in time; its log, with its stacks "
+                                 f"on SIGABRT:\n{tail}") from None
+    return codes
+
+
 #: How long a demo may take to stop its processes after SIGINT (run_demo.sh escalates to
 #: SIGTERM and SIGKILL 5 s apart, the recorder last) before a test kills it.
 DEMO_STOP_SEC = 60.0

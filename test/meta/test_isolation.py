@@ -1,8 +1,15 @@
-"""The tests' ROS domains: each test graph on a domain of its own."""
+"""The tests' ROS domains (each test graph on a domain of its own), and their processes' ends."""
 
 from __future__ import annotations
 
-from ros_testing import domain_id_range, reserved_domain_id
+import os
+import subprocess
+import sys
+import time
+
+import pytest
+
+from ros_testing import domain_id_range, exit_codes, reserved_domain_id
 
 
 def test_consecutive_reservations_take_different_domains():
@@ -19,3 +26,25 @@ def test_consecutive_reservations_take_different_domains():
 def test_a_held_domain_is_not_given_again():
     with reserved_domain_id() as first, reserved_domain_id() as second:
         assert first != second
+
+
+def test_a_process_that_does_not_exit_in_time_fails_with_its_stacks(tmp_path):
+    log = tmp_path / "sleeper.log"
+    with log.open("wb") as out:
+        sleeper = subprocess.Popen(
+            [sys.executable, "-c", "import time\ndef nap():\n    print('napping', flush=True)"
+             "\n    time.sleep(120)\nnap()"],
+            env={**os.environ, "PYTHONFAULTHANDLER": "1"}, stdout=out,
+            stderr=subprocess.STDOUT)
+    quick = subprocess.Popen([sys.executable, "-c", "pass"])
+    try:
+        started = time.monotonic() + 60.0  # in its nap, however slow the machine
+        while "napping" not in log.read_text() and time.monotonic() < started:
+            time.sleep(0.05)
+        assert quick.wait(timeout=60.0) == 0
+        with pytest.raises(AssertionError, match=r"(?s)sleeper did not exit.*in nap"):
+            exit_codes({"quick": quick, "sleeper": sleeper}, time.monotonic() + 0.5,
+                       {"quick": tmp_path / "quick.log", "sleeper": log})
+    finally:
+        sleeper.kill()
+        sleeper.wait()

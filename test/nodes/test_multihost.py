@@ -21,7 +21,7 @@ from pathlib import Path
 import netns
 import pytest
 
-from ros_testing import ISOLATION_ENV, reserved_domain_id
+from ros_testing import ISOLATION_ENV, exit_codes, reserved_domain_id
 from wolfhunt_ros.core.config import default_scenario_path, load_scenario
 from wolfhunt_ros.core.engine import run
 from wolfhunt_ros.core.io import read_jsonl
@@ -60,7 +60,8 @@ def test_a_lockstep_team_across_three_hosts_reproduces_the_core(hosts, tmp_path)
     procs: dict[str, subprocess.Popen[bytes]] = {}
     with reserved_domain_id() as domain_id:
         env = {**os.environ, **ISOLATION_ENV, "ROS_DOMAIN_ID": str(domain_id),
-               "ROS_STATIC_PEERS": peers, "ROS_LOG_DIR": str(tmp_path / "ros")}
+               "ROS_STATIC_PEERS": peers, "ROS_LOG_DIR": str(tmp_path / "ros"),
+               "PYTHONFAULTHANDLER": "1"}  # a hung node's stacks (exit_codes)
         try:
             for host, nodes in HOSTS.items():
                 for node in nodes:
@@ -72,11 +73,8 @@ def test_a_lockstep_team_across_three_hosts_reproduces_the_core(hosts, tmp_path)
                         env=env, stdout=log, stderr=subprocess.STDOUT,
                         stdin=subprocess.DEVNULL, start_new_session=True)
                     log.close()
-            deadline = time.monotonic() + WAIT_SEC
-            while time.monotonic() < deadline and procs["world"].poll() is None:
-                time.sleep(0.1)
-            codes = {node: p.wait(timeout=max(deadline - time.monotonic(), 5.0))
-                     for node, p in procs.items()}
+            codes = exit_codes(procs, time.monotonic() + WAIT_SEC,
+                               {node: tmp_path / f"{node}.log" for node in procs})
         finally:
             for p in procs.values():
                 if p.poll() is None:
