@@ -114,6 +114,14 @@ def test_h6_a_prey_flush_on_a_wall_is_released_then_held_from_a_fresh_view():
     flushed = [(15.0, 5.0), (10.0, 4.0), (5.0, 5.0)]
     assert RELEASE_RADIUS == pytest.approx(8.2)
     assert keeper.goal((0, 1, 2), 1, flushed, (10.0, 0.1), 0) == pytest.approx((10.0, 8.3))
+    # Hunter 0 holds π/2 - 2π/3 = -π/6, into the wall: its goal is on that bearing, beyond
+    # the wall, and the world stops it at the wall. Seen again with hunter 2 moved, the
+    # step keeps its bearings (a step counts once).
+    goal = keeper.goal((0, 1, 2), 0, flushed, (10.0, 0.1), 0)
+    assert math.atan2(goal[1] - 0.1, goal[0] - 10.0) == pytest.approx(-math.pi / 6)
+    moved = [(15.0, 5.0), (10.0, 4.0), (3.0, 6.0)]
+    again = keeper.goal((0, 1, 2), 0, moved, (10.0, 0.1), 0)
+    assert math.atan2(again[1] - 0.1, again[0] - 10.0) == pytest.approx(-math.pi / 6)
     # Off the wall (0.9 more), and now inside the hunters' hull: every bearing is taken
     # afresh from this view, each hunter's own (H1). Hunter 0 holds atan2(-0.5, 4), not
     # the -π/6 it was released on; from the prey predicted at (10, 1.9) (H2, a velocity

@@ -199,17 +199,19 @@ class BearingKeeper:
 
         Eq. H6, the release: while the prey is flush on a wall (nearer it than a robot's
         radius, where no hull of robots can hold it), the bearings are taken again from
-        every view (:func:`reference_bearings`) and the standoff is at least
-        :data:`RELEASE_RADIUS`: the hunters stand back and let the prey leave the wall. At
-        the first view after it has left, the bearings are taken afresh, from there.
+        every step's view (:func:`reference_bearings`) and the standoff is at least
+        :data:`RELEASE_RADIUS`: the hunters stand back and let the prey leave the wall (a
+        hunter whose bearing points into the wall stops at it). At the first step after it
+        has left, the bearings are taken afresh, from that step's view.
         """
         flush = wall_distance(prey, self._workspace) < self._body
         if pack != self._pack:
             self._pack, self._now, self._before = pack, None, None
             self._bearings = reference_bearings(prey, hunters)
-        elif flush or self._released:
-            self._bearings = reference_bearings(prey, hunters)
-        self._released = flush
+        if self._now is None or step != self._now[1]:  # not a step seen again
+            if flush or self._released:
+                self._bearings = reference_bearings(prey, hunters)
+            self._released = flush
         if self._now is not None and step < self._now[1]:
             self._now = self._before = None
         if self._now is None or step > self._now[1]:
