@@ -175,30 +175,39 @@ def processes_mentioning(text: str) -> list[tuple[int, str]]:
 
 #: How long a process that did not exit in time gets to print its threads' stacks.
 STACKS_SEC = 5.0
+#: How long each process is still waited for once the deadline has passed (the one before
+#: may have ended just in time).
+EXIT_GRACE_SEC = 5.0
 
 
 def exit_codes(procs: dict[str, subprocess.Popen], deadline: float,
                logs: dict[str, Path]) -> dict[str, int]:
     """Every process's exit code, once each has ended by ``deadline`` (``time.monotonic``).
 
-    A process still running then fails the test, with its log: it is first sent SIGABRT,
-    on which Python's faulthandler (on in a process started with ``PYTHONFAULTHANDLER=1``
-    in its environment) writes every thread's stack to its log. The failure says where it
-    hung, not only that it did.
+    Each is waited for until the deadline, and at least :data:`EXIT_GRACE_SEC`. Those still
+    running then fail the test, with their logs: each is first sent SIGABRT, on which
+    Python's faulthandler (on in a process started with ``PYTHONFAULTHANDLER=1`` in its
+    environment) writes every thread's stack to its log. The failure says where they hung,
+    not only that they did.
     """
-    codes = {}
+    codes, hung = {}, []
     for name, proc in procs.items():
         try:
-            codes[name] = proc.wait(timeout=max(deadline - time.monotonic(), 0.0))
+            codes[name] = proc.wait(timeout=max(deadline - time.monotonic(), EXIT_GRACE_SEC))
         except subprocess.TimeoutExpired:
-            proc.send_signal(signal.SIGABRT)
-            try:
-                proc.wait(timeout=STACKS_SEC)
-            except subprocess.TimeoutExpired:
-                pass
-            tail = logs[name].read_text(errors="replace")[-20000:]
-            raise AssertionError(f"{name} did not exit in time; its log, with its stacks "
-                                 f"on SIGABRT:\n{tail}") from None
+            hung.append(name)
+    for name in hung:
+        procs[name].send_signal(signal.SIGABRT)
+    for name in hung:
+        try:
+            procs[name].wait(timeout=STACKS_SEC)
+        except subprocess.TimeoutExpired:
+            pass
+    if hung:
+        tails = "\n".join(f"--- {name} ---\n{logs[name].read_text(errors='replace')[-20000:]}"
+                          for name in hung)
+        raise AssertionError(f"{', '.join(hung)} did not exit in time; their logs, with "
+                             f"their stacks on SIGABRT:\n{tails}")
     return codes
 
 

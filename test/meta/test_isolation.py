@@ -38,11 +38,13 @@ def test_a_process_that_does_not_exit_in_time_fails_with_its_stacks(tmp_path):
             stderr=subprocess.STDOUT)
     quick = subprocess.Popen([sys.executable, "-c", "pass"])
     try:
-        started = time.monotonic() + 60.0  # in its nap, however slow the machine
-        while "napping" not in log.read_text() and time.monotonic() < started:
+        limit = time.monotonic() + 60.0  # in its nap, however slow the machine
+        while "napping" not in log.read_text() and time.monotonic() < limit:
             time.sleep(0.05)
+        assert "napping" in log.read_text(), "the sleeper did not start its nap"
         assert quick.wait(timeout=60.0) == 0
-        with pytest.raises(AssertionError, match=r"(?s)sleeper did not exit.*in nap"):
+        stacks = r"(?s)sleeper did not exit.*--- sleeper ---.*in nap"
+        with pytest.raises(AssertionError, match=stacks):
             exit_codes({"quick": quick, "sleeper": sleeper}, time.monotonic() + 0.5,
                        {"quick": tmp_path / "quick.log", "sleeper": log})
     finally:
