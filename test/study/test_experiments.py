@@ -21,6 +21,7 @@ from ros_testing import process_alive, process_state
 from wolfhunt_ros.core.config import default_scenario_path, load_scenario, with_drive
 from wolfhunt_ros.core.engine import run
 from wolfhunt_ros.core.generate import random_scenario
+from wolfhunt_ros.core.geometry import flush
 from wolfhunt_ros.study import experiments, outcomes, presets, report, runs, stats
 from wolfhunt_ros.tools import sim as sim_cli
 
@@ -488,8 +489,8 @@ def test_failure_kinds_flush_and_the_walls_rule_by_hand():
     # robot's diameter (0.4).
     assert outcomes.failure_kind((11.0, 10.0), scenario) == "obstacle"
     assert outcomes.failure_kind((13.0, 7.0), scenario) == "stalemate"
-    assert experiments.flush((0.1, 10.0), scenario) and not experiments.flush((0.3, 10.0),
-                                                                             scenario)
+    assert flush((0.1, 10.0), scenario.workspace, scenario.robot.radius)
+    assert not flush((0.3, 10.0), scenario.workspace, scenario.robot.radius)
     # A prey flush on the west wall, robots north and south of it along the wall and one
     # east: the walls rule holds at the second line, the paper's never.
     def at(x: float, y: float) -> dict[str, object]:

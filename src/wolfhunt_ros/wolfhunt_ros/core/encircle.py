@@ -62,7 +62,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from .assignment import bottleneck_assignment, polar
-from .geometry import widest_gap, wrap
+from .geometry import flush, widest_gap, wrap
 from .scenario import Scenario
 from .types import Array, Point, Ring, Slot
 
@@ -279,7 +279,7 @@ class RingPlanner:
         released: the ring waits :data:`RELEASE_EXTRA` beyond the stalk radius.
         """
         n = len(names)
-        release = self.nearest_wall(prey)[0] < self.scenario.robot.radius
+        release = flush(prey, self.scenario.workspace, self.scenario.robot.radius)
         if release:
             self.radius, centre = self.stalk_radius, prey
         else:

@@ -46,6 +46,15 @@ def wall_distance(point: Point, workspace: Workspace) -> float:
                point[1] - workspace.y_min, workspace.y_max - point[1])
 
 
+def flush(point: Point, workspace: Workspace, body: float) -> bool:
+    """Whether a prey at ``point`` is *flush on a wall*: nearer one than ``body``.
+
+    ``body`` is the robots' radius. Their centres keep that far from the walls, so the hull
+    of any robots lies that far inside: a prey there is never strictly inside it.
+    """
+    return wall_distance(point, workspace) < body
+
+
 def in_obstacle(point: Point, obstacles: Sequence[Obstacle]) -> bool:
     """Whether ``point`` lies inside (or on) an obstacle."""
     return any(math.dist(point, o.center) <= o.radius for o in obstacles)

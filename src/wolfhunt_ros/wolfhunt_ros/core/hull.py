@@ -33,7 +33,7 @@ import math
 from collections.abc import Sequence
 
 from .encircle import RELEASE_EXTRA, STALK_RADIUS
-from .geometry import wall_distance, widest_gap
+from .geometry import flush, widest_gap
 from .scenario import ApfParams, Scenario, Workspace
 from .types import Point
 
@@ -204,14 +204,14 @@ class BearingKeeper:
         hunter whose bearing points into the wall stops at it). At the first step after it
         has left, the bearings are taken afresh, from that step's view.
         """
-        flush = wall_distance(prey, self._workspace) < self._body
+        at_wall = flush(prey, self._workspace, self._body)
         if pack != self._pack:
             self._pack, self._now, self._before = pack, None, None
             self._bearings = reference_bearings(prey, hunters)
         if self._now is None or step != self._now[1]:  # not a step seen again
-            if flush or self._released:
+            if at_wall or self._released:
                 self._bearings = reference_bearings(prey, hunters)
-            self._released = flush
+            self._released = at_wall
         if self._now is not None and step < self._now[1]:
             self._now = self._before = None
         if self._now is None or step > self._now[1]:
@@ -220,7 +220,7 @@ class BearingKeeper:
         ahead = predicted_prey(self._now[0], None if earlier is None else earlier[0],
                                0 if earlier is None else self._now[1] - earlier[1])
         distances = [math.dist(h, prey) for h in hunters]
-        nearest = RELEASE_RADIUS if flush else self._standoff
+        nearest = RELEASE_RADIUS if at_wall else self._standoff
         return hold_point(hunters[member], ahead, self._bearings[member], self._reach,
                           standoff(member, self._bearings, distances, nearest,
                                    self._spacing))

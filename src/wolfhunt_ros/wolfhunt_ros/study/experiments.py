@@ -54,7 +54,7 @@ from ..cli import (
 )
 from ..core.config import ConfigError, default_scenario_path
 from ..core.engine import run
-from ..core.geometry import wall_distance
+from ..core.geometry import flush
 from ..core.io import write_json
 from ..core.scenario import Scenario
 from ..core.strategy import STRATEGIES
@@ -93,15 +93,6 @@ class Job:
     """The open field's start (``inside``, ``outside``), or ``None`` for other scenes."""
 
 
-def flush(target: tuple[float, float], scenario: Scenario) -> bool:
-    """Whether the prey is within a robot's radius of a wall.
-
-    The robots' centres keep that far from the walls (their bodies), so the hull of any
-    robots lies that far inside: a prey there is never strictly inside it.
-    """
-    return wall_distance(target, scenario.workspace) < scenario.robot.radius
-
-
 def run_job(job: Job) -> RunRow:
     """Run one job; its row."""
     scenario = dataclasses.replace(job.scenario, strategy=job.strategy)
@@ -129,7 +120,7 @@ def run_job(job: Job) -> RunRow:
         mean_path_length=sum(paths) / len(paths), complete=summary["complete"],
         failure=failure_kind(end, scenario) if one_prey and not summary["captured"]
         else None,
-        flush=flush(end, scenario) if one_prey else None,
+        flush=flush(end, scenario.workspace, scenario.robot.radius) if one_prey else None,
         wall_capture_iteration=wall_capture_iteration(result.trace, scenario)
         if one_prey else None,
         escaped=None if watch is None else watch.escaped,

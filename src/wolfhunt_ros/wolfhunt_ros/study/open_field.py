@@ -23,7 +23,7 @@ import numpy as np
 
 from ..core.config import default_scenario_path, load_scenario
 from ..core.generate import OPEN_RING, OPEN_STARTS
-from ..core.geometry import widest_gap
+from ..core.geometry import wall_distance, widest_gap
 from ..core.hull import capture_time_bound
 from ..core.io import write_text
 from ..core.scenario import DIFF_DRIVE, Scenario
@@ -86,9 +86,7 @@ class OpenFieldWatch:
 
     def observe(self, prey: Point, robots: Array) -> None:
         """Watch one state."""
-        ws, radius = self._scenario.workspace, self._scenario.capture.radius
-        if min(prey[0] - ws.x_min, ws.x_max - prey[0], prey[1] - ws.y_min,
-               ws.y_max - prey[1]) < radius:
+        if wall_distance(prey, self._scenario.workspace) < self._scenario.capture.radius:
             self.escaped = True
         inside = widest_gap(prey, robots)[0] < math.pi
         self.left_hull = self.left_hull or (self._inside and not inside)
