@@ -161,16 +161,21 @@ def test_an_interrupted_experiment_writes_what_it_has_and_says_so(tmp_path, monk
     assert "interrupted: 3 of 9 runs" in capsys.readouterr().err
 
 
-def _children(pid: int) -> list[int]:
-    """The processes whose parent is ``pid`` (from /proc)."""
+def _group_leaders(pid: int) -> list[int]:
+    """The children of ``pid`` (from /proc) that lead a process group of their own.
+
+    A child can exit (and be reaped) between the listing and the group lookup: the killed
+    worker does, while the pool forks its successor. It is then not listed.
+    """
     found = []
     for stat in Path("/proc").glob("[0-9]*/stat"):
         try:
             fields = stat.read_text().rpartition(")")[2].split()
-        except OSError:  # it exited meanwhile
+            child = int(stat.parent.name)
+            if int(fields[1]) == pid and os.getpgid(child) == child:
+                found.append(child)
+        except (OSError, IndexError):  # it exited meanwhile
             continue
-        if int(fields[1]) == pid:
-            found.append(int(stat.parent.name))
     return found
 
 
@@ -194,7 +199,7 @@ def _never_ending_experiment(out):
     try:
         def started() -> bool:
             assert proc.poll() is None, proc.communicate()[1]
-            workers[:] = [w for w in _children(proc.pid) if os.getpgid(w) == w]
+            workers[:] = _group_leaders(proc.pid)
             return len(workers) == 2
         _poll(started, "two workers in process groups of their own")
         yield proc, workers
@@ -234,7 +239,7 @@ def test_a_worker_the_pool_respawned_stops_as_the_first_ones_do(tmp_path):
         first = set(workers)
 
         def respawned() -> bool:
-            new = [w for w in _children(proc.pid) if os.getpgid(w) == w and w not in first]
+            new = [w for w in _group_leaders(proc.pid) if w not in first]
             workers.extend(new)
             return bool(new)
         _poll(respawned, "the pool to fork a worker again")
