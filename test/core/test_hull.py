@@ -122,6 +122,13 @@ def test_h6_a_prey_flush_on_a_wall_is_released_then_held_from_a_fresh_view():
     moved = [(15.0, 5.0), (10.0, 4.0), (3.0, 6.0)]
     again = keeper.goal((0, 1, 2), 0, moved, (10.0, 0.1), 0)
     assert math.atan2(again[1] - 0.1, again[0] - 10.0) == pytest.approx(-math.pi / 6)
+    # The next step, still flushed: the bearings follow its view. H1 on the moved hunters
+    # puts the middle one on their mean bearing, now off π/2, still at the release radius
+    # (it is the nearest hunter, so H1b does not raise its standoff).
+    mean = (math.atan2(4.9, 5.0) + math.pi / 2 + math.atan2(5.9, -7.0)) / 3.0
+    assert abs(mean - math.pi / 2) > 0.02
+    assert keeper.goal((0, 1, 2), 1, moved, (10.0, 0.1), 1) == pytest.approx(
+        (10.0 + 8.2 * math.cos(mean), 0.1 + 8.2 * math.sin(mean)))
     # Off the wall (0.9 more), and now inside the hunters' hull: every bearing is taken
     # afresh from this view, each hunter's own (H1). Hunter 0 holds atan2(-0.5, 4), not
     # the -π/6 it was released on; from the prey predicted at (10, 1.9) (H2, a velocity
@@ -130,9 +137,9 @@ def test_h6_a_prey_flush_on_a_wall_is_released_then_held_from_a_fresh_view():
     bearing = math.atan2(-0.5, 4.0)
     c = (14.0 - 10.0) * math.cos(bearing) + (0.5 - 1.9) * math.sin(bearing)
     expected = (10.0 + c * math.cos(bearing), 1.9 + c * math.sin(bearing))
-    assert keeper.goal((0, 1, 2), 0, hunters, (10.0, 1.0), 1) == pytest.approx(expected)
+    assert keeper.goal((0, 1, 2), 0, hunters, (10.0, 1.0), 2) == pytest.approx(expected)
     # Held from then on: a later view of the prey elsewhere changes its bearing no more.
-    later = keeper.goal((0, 1, 2), 0, hunters, (11.0, 1.5), 2)
+    later = keeper.goal((0, 1, 2), 0, hunters, (11.0, 1.5), 3)
     assert math.atan2(later[1] - 2.0, later[0] - 12.0) == pytest.approx(bearing)
 
 

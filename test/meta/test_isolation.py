@@ -45,7 +45,7 @@ def test_a_process_that_does_not_exit_in_time_fails_with_its_stacks(tmp_path):
         assert quick.wait(timeout=60.0) == 0
         stacks = r"(?s)sleeper did not exit.*--- sleeper ---.*in nap"
         with pytest.raises(AssertionError, match=stacks):
-            exit_codes({"quick": quick, "sleeper": sleeper}, time.monotonic() + 0.5,
+            exit_codes({"quick": quick, "sleeper": sleeper}, time.monotonic(),  # the grace alone
                        {"quick": tmp_path / "quick.log", "sleeper": log})
     finally:
         sleeper.kill()

@@ -3,7 +3,8 @@
 Scalar ``math`` (and, for the obstacle rows, NumPy), so every process computes the same
 bits. No equation of the paper lives here: these are the helpers the capture rule
 (:func:`~wolfhunt_ros.core.world.check_capture`), the ``encircle`` ring
-(:mod:`~wolfhunt_ros.core.encircle`), the prey models and the APF's obstacle rows build on.
+(:mod:`~wolfhunt_ros.core.encircle`), ``hull`` (:mod:`~wolfhunt_ros.core.hull`), the prey
+models, the APF's obstacle rows and the experiments' wall measures build on.
 """
 
 from __future__ import annotations

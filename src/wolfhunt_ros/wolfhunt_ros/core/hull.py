@@ -15,11 +15,12 @@ inside, whatever it does. Keeping a bearing costs a hunter the prey's velocity a
 what is left of its speed closes in.
 
 **Model-free.** A hunter uses only what it sees: its pack's hunters' positions (their
-bearings at its first view, their distances at every step) and the prey's positions at the
-control steps it sees them (the prey's velocity is the last two views' difference, eq.
-H2). It is told nothing of the prey's rule, speed or sight; of the coordinator it takes
-only its pack (the roles' members), no ring. Everything is scalar ``math``, so the hunter processes
-compute the same bits as the headless simulator.
+bearings at its first view, and at a wall as eq. H6 says; their distances at every step)
+and the prey's positions at the control steps it sees them (the prey's velocity is the
+last two views' difference, eq. H2). It is told nothing of the prey's rule, speed or
+sight; of the coordinator it takes only its pack (the roles' members), no ring. Everything
+is scalar ``math``, so the hunter processes compute the same bits as the headless
+simulator.
 
 **Walls.** A prey flush on a wall (nearer it than a robot's radius) is outside every hull
 of robots, so the proof's premise fails there; the hunters release it (eq. H6), as the
@@ -33,7 +34,7 @@ import math
 from collections.abc import Sequence
 
 from .encircle import RELEASE_EXTRA, STALK_RADIUS
-from .geometry import flush, widest_gap
+from .geometry import flush, widest_gap, wrap
 from .scenario import ApfParams, Scenario, Workspace
 from .types import Point
 
@@ -81,7 +82,7 @@ def reference_bearings(prey: Point, hunters: Sequence[Point]) -> tuple[float, ..
     bearings = [0.0] * n
     for rank, i in enumerate(order):
         b = mean + 2.0 * math.pi * (rank - 0.5 * (n - 1)) / n
-        bearings[i] = math.atan2(math.sin(b), math.cos(b))
+        bearings[i] = wrap(b)
     return tuple(bearings)
 
 
@@ -102,7 +103,7 @@ def standoff(member: int, bearings: Sequence[float], distances: Sequence[float],
     for j, (b, r) in enumerate(zip(bearings, distances, strict=True)):
         if j == member or r > mine or (r == mine and j > member):
             continue
-        delta = abs(math.atan2(math.sin(own - b), math.cos(own - b)))
+        delta = abs(wrap(own - b))
         across = r * math.sin(delta)
         if across < spacing:
             s = max(s, r * math.cos(delta) + math.sqrt(spacing * spacing - across * across))
@@ -157,7 +158,8 @@ def capture_time_bound(prey: Point, hunters: Sequence[Point], speed_ratio: float
 
     ``T <= (max_i r_i(0) - ρ) / ((1 - α) v_max) + T_d``, ``r_i(0)`` each hunter's distance
     from the prey at the start, ``ρ`` the capture radius, ``α`` the speed ratio, ``T_d``
-    the decision period (capture is checked at decisions). ``inf`` for ``α >= 1``: no
+    the decision period (capture is checked at decisions); a start with every hunter
+    within ``ρ`` already takes ``T_d`` alone (``max(0, ·)``). ``inf`` for ``α >= 1``: no
     bound holds there (``docs/encircle.md``).
     """
     if speed_ratio >= 1.0:
@@ -206,7 +208,7 @@ class BearingKeeper:
         """
         at_wall = flush(prey, self._workspace, self._body)
         if pack != self._pack:
-            self._pack, self._now, self._before = pack, None, None
+            self._pack, self._now, self._before, self._released = pack, None, None, False
             self._bearings = reference_bearings(prey, hunters)
         if self._now is None or step != self._now[1]:  # not a step seen again
             if at_wall or self._released:

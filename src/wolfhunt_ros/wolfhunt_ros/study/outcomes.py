@@ -90,8 +90,9 @@ def aggregate(rows: Sequence[RunRow]) -> dict[str, Any]:
     """The statistics of a group of runs.
 
     ``failures`` counts the uncaptured runs by :func:`failure_kind`, ``flush_failures``
-    those whose prey ended flush on a wall (:func:`flush`); the ``wall_rule_*`` fields are
-    the capture under the walls rule (:func:`wall_capture_iteration`).
+    those whose prey ended flush on a wall (:func:`~wolfhunt_ros.core.geometry.flush`);
+    the ``wall_rule_*`` fields are the capture under the walls rule
+    (:func:`wall_capture_iteration`).
     """
     n = len(rows)
     captured = [r for r in rows if r.captured]

@@ -29,7 +29,7 @@ class RunRow:
 
     The summary's fields, with ``mean_path_length`` the mean over robots, then, with one
     prey, :func:`~wolfhunt_ros.study.outcomes.failure_kind` of an uncaptured run, whether the
-    prey ended flush on a wall (:func:`~wolfhunt_ros.study.experiments.flush`) and
+    prey ended flush on a wall (:func:`~wolfhunt_ros.core.geometry.flush`) and
     :func:`~wolfhunt_ros.study.outcomes.wall_capture_iteration` (``None`` with several prey),
     then the open field's measures (``None`` elsewhere).
     """
