@@ -193,6 +193,22 @@ def test_a_picture_whose_child_died_is_drawn_by_the_launcher(tmp_path):
     assert (tmp_path / "hunt.png").stat().st_size > 0
 
 
+def test_a_run_stopped_before_its_first_iteration_says_it_has_no_picture(tmp_path, capsys):
+    """``--timeout`` before the graph's first step: the trace is empty, nothing to draw."""
+    (tmp_path / "trace.jsonl").write_text("")
+    picture = Picture(tmp_path / "trace.jsonl", load_scenario(default_scenario_path()),
+                      tmp_path / "hunt.png")
+    picture.prepare()
+    try:
+        picture.start()
+        picture.finish()
+    finally:
+        picture.cancel()
+    assert not (tmp_path / "hunt.png").exists()
+    assert capsys.readouterr().err == ("run_demo: no summary picture: the trace has no "
+                                       "iteration (the run ended before its first)\n")
+
+
 def test_a_log_tail_relays_the_warnings_and_errors_that_hold_its_texts(tmp_path, capsys):
     log = tmp_path / "world.log"
     tail = LogTail(log, "world", only=("foreign publisher: ", "abort"))

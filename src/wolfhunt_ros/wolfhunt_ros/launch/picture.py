@@ -45,7 +45,7 @@ class Picture:
 
     def start(self) -> None:
         """Draw now (the trace must be complete)."""
-        if self._process is not None and self._go is not None and self.trace_path.is_file():
+        if self._process is not None and self._go is not None and self._drawable():
             try:
                 self._go.send(True)
             except OSError:  # the child is gone (it could not import matplotlib?)
@@ -56,6 +56,10 @@ class Picture:
         """Draw now if the child was not told to; wait for it; say where it is."""
         self.cancel()
         if not self._told:
+            if not self._drawable():
+                print("run_demo: no summary picture: the trace has no iteration (the run "
+                      "ended before its first)", file=sys.stderr)
+                return
             _draw(self.trace_path, self.scenario, self.path)
         code = 0 if not self._told or self._process is None else self._process.exitcode
         if code == 0:
@@ -63,6 +67,10 @@ class Picture:
         else:
             print(f"run_demo: the summary picture could not be drawn (exit code {code})",
                   file=sys.stderr)
+
+    def _drawable(self) -> bool:
+        """Whether the trace has a line to draw."""
+        return self.trace_path.is_file() and self.trace_path.stat().st_size > 0
 
     def cancel(self) -> None:
         """Let the child go (drawing if it was told to, else at once) and wait for it."""
