@@ -273,6 +273,12 @@ def test_a_parent_killed_outright_leaves_no_worker_behind(tmp_path):
     (["--prey", "stuck"], "--prey: 'stuck' is not a known choice; allowed: random, evasive"),
     (["--preset", "everything"], "--preset: 'everything' is not a known preset; allowed: "
      "open, results"),
+    (["--preset", "open", "--first-seed", "-1"], "--first-seed: -1 is too small"),
+    (["--preset", "open", "--sets", "open-inside-gap-1.0-4"], "--sets: open-inside-gap-1.0-4: "
+     "not a set of the preset open (did you mean open-inside-gap-1-4?); allowed: "),
+    (["--preset", "open", "--max-iterations", "9"], "allowed: --preset with only --sets, "
+     "--seeds, --first-seed, --out, --jobs, --cluster, --doc"),
+    (["--preset", "results", "--max-iterations", "9"], "--first-seed, --out, --strategies, "),
     (["--bogus"], "unrecognized arguments"),
 ])
 def test_bad_input_exits_2_with_a_message(tmp_path, capsys, argv, words):
@@ -429,6 +435,17 @@ def test_the_results_preset_runs_its_main_sets_on_both_drives():
         assert twin is not None and f"{twin['name']}-diff" == spec.name
         _, scenario, _, _ = spec.runs()[0]
         assert scenario.robot.drive == "diff_drive"
+
+
+def test_a_preset_runs_the_seeds_from_first_seed_on(tmp_path, monkeypatch):
+    paper = str(default_scenario_path())
+    monkeypatch.setitem(presets.PRESETS, "results", presets.Preset(lambda: [
+        presets.SetSpec("paper", paper, seeds=3, max_iterations=5)], report.write_doc))
+    out = tmp_path / "out"
+    assert experiments.main(["--preset", "results", "--strategies", "paper", "--seeds", "2",
+                             "--first-seed", "7", "--out", str(out), "--jobs", "1"]) == 0
+    assert [r.seed for r in read_rows(out)] == [7, 8]
+    assert json.loads((out / "summary.json").read_text())["sets"][0]["first_seed"] == 7
 
 
 def test_diff_drive_sets_are_compared_with_their_holonomic_twins(tmp_path, monkeypatch):

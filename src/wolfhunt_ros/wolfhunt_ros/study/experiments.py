@@ -30,6 +30,7 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import difflib
 import multiprocessing
 import multiprocessing.connection
 import os
@@ -265,7 +266,7 @@ def _parser() -> argparse.ArgumentParser:
                         "sensitivity: the parameter sweeps of docs/sensitivity.md; "
                         "robustness: noisy, late and lost poses on both engines, "
                         "docs/robustness_results.md; open: encirclement in the open field, "
-                        "docs/open.md); replaces the set options but --seeds")
+                        "docs/open.md); replaces the set options but --seeds and --first-seed")
     parser.add_argument("--sets", nargs="+", metavar="NAME", help="with --preset: run only "
                         "these of its sets (by name)")
     sets = parser.add_argument_group("sets (without --preset)")
@@ -285,7 +286,8 @@ def _parser() -> argparse.ArgumentParser:
                       help="seeds per scenario file (default 100; refused with --random alone); "
                       "with --preset, the seeds (or random scenes) of every set of the "
                       "preset instead of its own")
-    sets.add_argument("--first-seed", type=int, default=0, help="first seed (default 0)")
+    sets.add_argument("--first-seed", type=int, help="first seed (default 0); with --preset, "
+                      "the first seed (or random scene) of every set of the preset")
     sets.add_argument("--prey", metavar="MOTION", help="prey motion override: "
                       f"{', '.join(PREY_MOTIONS)}")
     sets.add_argument("--prey-speed-ratio", type=float, nargs="+", default=[],
@@ -314,6 +316,25 @@ def _parser() -> argparse.ArgumentParser:
 SET_OPTIONS = ("config", "random", "prey", "max_iterations", "sweep", "engine")
 
 
+def _nearest_set(name: str, names: Sequence[str]) -> str | None:
+    """The set ``name`` most likely meant, or ``None``.
+
+    Its numbers written as the names write them (``%g``: ``1.0`` is ``1``), else the
+    closest spelling (:mod:`difflib`).
+    """
+
+    def number(word: str) -> str:
+        try:
+            return f"{float(word):g}"
+        except ValueError:
+            return word
+    written = "-".join(number(word) for word in name.split("-"))
+    if written in names:
+        return written
+    close = difflib.get_close_matches(name, names, n=1)
+    return close[0] if close else None
+
+
 def specs_from_args(args: argparse.Namespace) -> list[SetSpec]:
     """The sets the command line asks for; :class:`ConfigError` on a bad combination."""
     if args.preset is not None and args.preset not in PRESETS:
@@ -327,17 +348,22 @@ def specs_from_args(args: argparse.Namespace) -> list[SetSpec]:
     if args.preset:
         given = [f"--{o.replace('_', '-')}" for o in (*SET_OPTIONS, *sensing_overrides(args))
                  if getattr(args, o) is not None and getattr(args, o) != []]
+        specs = PRESETS[args.preset].sets()
+        fixed = all(spec.strategies for spec in specs)  # no --strategies to choose from
         if given or args.prey_speed_ratio:
             raise ConfigError("--preset", f"it sets the experiments itself, but "
                               f"{', '.join(given) or '--prey-speed-ratio'} was given",
-                              "--preset with only --sets, --seeds, --out, --strategies, "
-                              "--jobs, --cluster, --doc")
-        specs = PRESETS[args.preset].sets()
+                              "--preset with only --sets, --seeds, --first-seed, --out, "
+                              f"{'' if fixed else '--strategies, '}--jobs, --cluster, --doc")
+        for option, value, low in (("--seeds", args.seeds, 1),
+                                   ("--first-seed", args.first_seed, 0)):
+            if value is not None and value < low:
+                raise ConfigError(option, f"{value} is too small", f"an integer >= {low}")
         if args.seeds is not None:
-            if args.seeds < 1:
-                raise ConfigError("--seeds", f"{args.seeds} is too small", "an integer >= 1")
             specs = [dataclasses.replace(spec, seeds=args.seeds) for spec in specs]
-        if args.strategies and all(spec.strategies for spec in specs):
+        if args.first_seed is not None:
+            specs = [dataclasses.replace(spec, first_seed=args.first_seed) for spec in specs]
+        if args.strategies and fixed:
             raise ConfigError("--strategies", f"the {args.preset} preset sets the strategies "
                               "of each of its sets", f"--preset {args.preset} without "
                               "--strategies")
@@ -345,13 +371,16 @@ def specs_from_args(args: argparse.Namespace) -> list[SetSpec]:
             names = [spec.name for spec in specs]
             unknown = [name for name in args.sets if name not in names]
             if unknown:
+                near = _nearest_set(unknown[0], names)
+                hint = f" (did you mean {near}?)" if near else ""
                 raise ConfigError("--sets", f"{', '.join(unknown)}: not a set of the preset "
-                                  f"{args.preset}", ", ".join(names))
+                                  f"{args.preset}{hint}", ", ".join(names))
             specs = [spec for spec in specs if spec.name in args.sets]
         return specs
     seeds = 100 if args.seeds is None else args.seeds
+    first_seed = 0 if args.first_seed is None else args.first_seed
     checks = [("--seeds", seeds, 1), ("--prey-count", args.prey_count, 1),
-              ("--first-seed", args.first_seed, 0),
+              ("--first-seed", first_seed, 0),
               *(("--robots", n, 3 * args.prey_count) for n in args.robots)]
     if args.random is not None:
         checks.append(("--random", args.random, 1))
@@ -372,7 +401,7 @@ def specs_from_args(args: argparse.Namespace) -> list[SetSpec]:
         raise ConfigError("--prey-speed-ratio", "given without a prey that flees",
                           "--prey evasive|maxmin|voronoi|gap --prey-speed-ratio R [R ...]")
     common = {"prey": args.prey, "max_iterations": args.max_iterations,
-              "first_seed": args.first_seed, "sweep": parse_sweep(args.sweep),
+              "first_seed": first_seed, "sweep": parse_sweep(args.sweep),
               "sensing": tuple(sensing_overrides(args).items()), "engine": args.engine}
     specs = [SetSpec(Path(c).stem, c, seeds=seeds, **common) for c in args.config]
     if args.random:
