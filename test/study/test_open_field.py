@@ -78,6 +78,11 @@ def test_the_page_marks_each_target_and_has_a_line_per_set_and_strategy(page):
     assert "- measured: `inside`, ratio 1.2, 5 hunters, `hull` against `maxmin`" in text
     assert "- reported: `outside`, ratio 1, 4 hunters, `hull` against `gap`" in text
     assert "asks for 5 hunters at ratio 1.2" in text
+    # a smaller run than the preset's says so, and so does each of its verdicts
+    assert f"One scene per seed (seeds 0-{SEEDS - 1}, where the preset runs 0-199: " in text
+    verdicts = [line for line in text.splitlines() if line.startswith(("- **met**",
+                                                                        "- **missed**"))]
+    assert verdicts and all(f"(on {SEEDS} runs, not 200)" in line for line in verdicts)
     table = [line for line in text.splitlines() if line.startswith("| inside")
              or line.startswith("| outside")]
     assert len(table) == (len(SETS) - 2) * len(open_field.STRATEGIES) + 3
@@ -89,6 +94,14 @@ def test_the_page_marks_each_target_and_has_a_line_per_set_and_strategy(page):
                                                        "| 6 |")]
     assert [line.split(" | ")[6] for line in among] == ["`hull`", "`encircle`"]
     assert all(line.endswith("| 0 |") for line in among)  # no contact among obstacles
+    outside = next(line for line in table if line.startswith(
+        "| outside | gap | 1 | 4 | holonomic | 0 | `hull`"))
+    assert outside.split(" | ")[11] == "-"  # eq. H5 is for a prey inside the hull
+
+
+def test_the_open_sets_draw_no_figure_that_would_mix_their_starts_and_teams(page):
+    out, _ = page
+    assert [p.name for p in (out / "figures").iterdir()] == ["capture_iterations.png"]
 
 
 def watch_scene(prey, robots):

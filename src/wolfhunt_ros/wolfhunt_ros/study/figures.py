@@ -264,14 +264,15 @@ def write_figures(summary: dict[str, Any], rows: Rows, folder: Path) -> list[tup
     paper's random walk and at least two numbers of robots (one is a single point);
     against the speed ratio of each prey that flees, on the paper's
     scene and on random scenes (holonomic sets only: the diff-drive sets are compared with
-    them in the reading); a figure per sweep (:func:`sweep_figures`).
+    them in the reading; not the open field's sets, whose starts and teams one line would
+    mix: their page is its tables); a figure per sweep (:func:`sweep_figures`).
     """
     figures = []
     unswept = [s for s in summary["sets"] if not s["sweep"]]
     if unswept:
         figures.append(("Capture-iteration distributions", folder / "capture_iterations.png"))
         capture_iteration_figure(summary, rows, figures[0][1])
-    holonomic = [s for s in unswept if not _diff_drive(s)]
+    holonomic = [s for s in unswept if not _diff_drive(s) and s.get("start") is None]
     by_robots = [(float(s["robots"]), s["name"]) for s in holonomic
                  if s["config"] is None and isinstance(s["robots"], int)
                  and s["prey_count"] == 1 and s["prey"] is None]

@@ -130,12 +130,24 @@ def _time(value: float | None) -> str:
     return "-" if value is None else f"{value:g} s"
 
 
-def _bound_cell(stats: dict[str, Any], ratio: float) -> str:
+def _bound_cell(stats: dict[str, Any], start: str, ratio: float) -> str:
+    if start != "inside":  # the bound is for a prey inside the hull
+        return "-"
     if ratio >= 1.0:
         return "no bound (ratio >= 1)"
     if not stats["bounded"]:
         return "-"
     return f"{stats['within']}/{stats['bounded']} within"
+
+
+def _seeds_run(summary: dict[str, Any]) -> str:
+    """Nothing for the preset's seeds; else which ran, and that the page is of them."""
+    ran = {(s["first_seed"], s["seeds"]) for s in summary["sets"]}
+    if ran == {(0, SEEDS)}:
+        return ""
+    spans = ", ".join(f"{first}-{first + n - 1}" for first, n in sorted(ran))
+    return (f" (seeds {spans}, where the preset runs 0-{SEEDS - 1}: every number and "
+            "verdict below is of this run)")
 
 
 def _groups(rows: Rows) -> dict[tuple[str, str], list[RunRow]]:
@@ -153,13 +165,17 @@ def targets(rows: Rows, period: float) -> list[str]:
         found = groups.get((set_name(start, prey, ratio, robots), "hull"))
         return _row_stats(found, period) if found else None
 
+    def verdict(met: bool, s: dict[str, Any]) -> str:
+        mark = "**met**" if met else "**missed**"
+        return mark if s["runs"] >= SEEDS else f"{mark} (on {s['runs']} runs, not {SEEDS})"
+
     lines = []
     for prey in PREY:
         s = stats("inside", prey, 1.0, 4)
         if s is None:
             continue
         ok = s["rate"] == 1.0 and s["left"] == 0.0
-        lines.append(f"- {'**met**' if ok else '**missed**'}: `inside`, ratio 1, 4 hunters, "
+        lines.append(f"- {verdict(ok, s)}: `inside`, ratio 1, 4 hunters, "
                      f"`hull` against `{prey}`: {s['captured']}/{s['runs']} captured "
                      f"({_pct(s['rate'])}), the prey left the hull in {_pct(s['left'])} "
                      "of the runs (target: 100%, never; no bound holds at ratio 1).")
@@ -168,8 +184,7 @@ def targets(rows: Rows, period: float) -> list[str]:
             s = stats("inside", prey, 1.2, robots)
             if s is None:
                 continue
-            mark = ("**met**" if s["rate"] >= TARGET_RATE else "**missed**") \
-                if robots == 6 else "measured"
+            mark = verdict(s["rate"] >= TARGET_RATE, s) if robots == 6 else "measured"
             lines.append(f"- {mark}: `inside`, ratio 1.2, {robots} hunters, `hull` against "
                          f"`{prey}`: {_pct(s['rate'])} ({_pct(s['ci'][0])}-"
                          f"{_pct(s['ci'][1])})" + (f" (target: at least "
@@ -197,7 +212,7 @@ def table(rows: Rows, period: float) -> list[str]:
                      f"{o.drive or 'holonomic'} | {o.obstacles} | `{strategy}` | "
                      f"{_pct(s['rate'])} ({_pct(low)}-{_pct(high)}) | {_time(s['median'])} "
                      f"| {_time(s['p90'])} | {_pct(s['left'])} | "
-                     f"{_bound_cell(s, o.ratio) if strategy == 'hull' else '-'} | "
+                     f"{_bound_cell(s, o.start, o.ratio) if strategy == 'hull' else '-'} | "
                      f"{s['contacts']} |")
     return lines
 
@@ -215,7 +230,8 @@ def write_page(path: Path, summary: dict[str, Any], rows: Rows, figures: Figures
         f"reach in {ITERATIONS} iterations at its speed (`core/generate.py`, "
         f"`open_scene`); the hunters {low:g}-{high:g} units from it, at random bearings: "
         f"`inside` with every angular gap below π (the prey inside their hull), `outside` "
-        f"within a half-turn (on one side, as in the paper). One scene per seed; no "
+        f"within a half-turn (on one side, as in the paper). One scene per seed"
+        f"{_seeds_run(summary)}; no "
         f"obstacles, but in the `-obst` sets: {SPARSE} of radius 0.5-1 among the hunters, "
         f"`{'` and `'.join(OBSTACLE_STRATEGIES)}` alone (the APF keeps every clearance: "
         "the contacts column).",
