@@ -5,6 +5,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -124,6 +125,22 @@ def test_cli_bad_input_exits_2_with_a_message(argv, capsys):
     assert info.value.code == 2
     err = capsys.readouterr().err
     assert "error" in err and "Traceback" not in err
+
+
+@pytest.mark.parametrize(("argv", "words"), [
+    (["--summary", ""], "--summary: an empty path; allowed: a file path"),
+    (["--summary", "SAME", "--trace", "SAME"], "--trace: SAME is also --summary's file"),
+    (["--summary", "."], "--summary .: cannot be written (Is a directory)"),
+    (["--trace", "/dev/full"], "--trace /dev/full: cannot be written (No space left on "
+     "device)"),
+])
+def test_cli_outputs_it_cannot_write_exit_2_with_a_message(argv, words, tmp_path,
+                                                           monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    assert sim_cli.main(["--max-iterations", "2", *argv]) == 2
+    assert words in capsys.readouterr().err
+    assert sorted(p.name for p in tmp_path.iterdir()) == []  # nothing left behind
+    assert Path("/dev/full").is_char_device()  # written to, never replaced
 
 
 def test_cli_max_iterations_override(tmp_path):

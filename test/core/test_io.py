@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import os
+import stat
+
 import pytest
 
 from wolfhunt_ros.core.io import JsonlStream, read_jsonl, write_json
@@ -27,3 +30,28 @@ def test_non_finite_numbers_are_refused(tmp_path):
     with pytest.raises(ValueError):
         write_json(tmp_path / "s.json", {"x": float("inf")})
     assert not (tmp_path / "s.json").exists()
+
+
+def test_a_destination_that_is_not_a_file_is_written_in_place_never_replaced(tmp_path):
+    # A FIFO stands for a device (/dev/stdout): renaming a file over it would replace it.
+    fifo = tmp_path / "fifo"
+    os.mkfifo(fifo)
+    reader = os.open(fifo, os.O_RDONLY | os.O_NONBLOCK)
+    try:
+        write_json(fifo, {"a": 1})
+        stream = JsonlStream(fifo)
+        stream.write({"b": 2})
+        stream.close()
+        assert stat.S_ISFIFO(fifo.stat().st_mode)
+        assert os.read(reader, 100) == b'{\n  "a": 1\n}\n{"b": 2}\n'
+    finally:
+        os.close(reader)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["fifo"]  # no .partial
+
+
+def test_a_folder_is_refused_before_anything_is_written(tmp_path):
+    with pytest.raises(IsADirectoryError):
+        write_json(tmp_path, {"a": 1})
+    with pytest.raises(IsADirectoryError):
+        JsonlStream(tmp_path)
+    assert list(tmp_path.iterdir()) == []

@@ -2,29 +2,48 @@
 
 Each writer writes a sibling ``<name>.partial`` file, flushes it to disk and renames it
 over the destination; a run cut short leaves at most a ``.partial`` file, never a
-truncated result under the real name.
+truncated result under the real name. A destination that is not a file (a device such as
+``/dev/stdout``, a FIFO) is written in place: a rename would replace it. A folder is
+refused (:class:`IsADirectoryError`) before anything is written.
 """
 
 from __future__ import annotations
 
 import csv
+import errno
 import io
 import json
 import os
+import stat
 from collections.abc import Iterable, Sequence
 from pathlib import Path
 from typing import Any
 
 
+def _in_place(path: Path) -> bool:
+    """Whether ``path`` is written in place: an existing non-file (a folder is refused)."""
+    try:
+        mode = path.stat().st_mode
+    except OSError:
+        return False  # not there (yet): written beside it and renamed
+    if stat.S_ISDIR(mode):
+        raise IsADirectoryError(errno.EISDIR, os.strerror(errno.EISDIR), str(path))
+    return not stat.S_ISREG(mode)
+
+
 def _atomic_write(path: Path, chunks: Iterable[str | bytes]) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    partial = path.with_name(path.name + ".partial")
+    in_place = _in_place(path)
+    if not in_place:
+        path.parent.mkdir(parents=True, exist_ok=True)
+    partial = path if in_place else path.with_name(path.name + ".partial")
     with partial.open("wb") as stream:
         for chunk in chunks:
             stream.write(chunk.encode("utf-8") if isinstance(chunk, str) else chunk)
         stream.flush()
-        os.fsync(stream.fileno())
-    os.replace(partial, path)
+        if not in_place:
+            os.fsync(stream.fileno())
+    if not in_place:
+        os.replace(partial, path)
 
 
 def write_json(path: str | Path, data: Any) -> None:
@@ -47,8 +66,10 @@ class JsonlStream:
 
     def __init__(self, path: str | Path) -> None:
         self.path = Path(path)
-        self.path.parent.mkdir(parents=True, exist_ok=True)
-        self._partial = self.path.with_name(self.path.name + ".partial")
+        self._partial = self.path
+        if not _in_place(self.path):
+            self.path.parent.mkdir(parents=True, exist_ok=True)
+            self._partial = self.path.with_name(self.path.name + ".partial")
         self._stream: io.TextIOWrapper | None = self._partial.open("w", encoding="utf-8")
 
     def write(self, row: Any) -> None:
@@ -60,6 +81,10 @@ class JsonlStream:
     def close(self) -> None:
         """Sync and rename the file to its name (once; later calls do nothing)."""
         if self._stream is None:
+            return
+        if self._partial == self.path:  # written in place
+            self._stream.close()
+            self._stream = None
             return
         os.fsync(self._stream.fileno())
         self._stream.close()

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 import textwrap
 from collections.abc import Sequence
@@ -53,11 +54,21 @@ def main(argv: Sequence[str] | None = None) -> int:
     except ConfigError as exc:
         print(f"wolfhunt-sim: error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
+    for option, path in (("--trace", args.trace), ("--summary", args.summary)):
+        if path == "":
+            print(f"wolfhunt-sim: error: {option}: an empty path; allowed: a file path",
+                  file=sys.stderr)
+            return EXIT_BAD_INPUT
+    if args.trace is not None and args.summary is not None and \
+            os.path.realpath(args.trace) == os.path.realpath(args.summary):
+        print(f"wolfhunt-sim: error: --trace: {args.trace} is also --summary's file; allowed: "
+              "two files", file=sys.stderr)
+        return EXIT_BAD_INPUT
     result = run(scenario)
     outputs = [("--trace", args.trace, write_jsonl, result.trace),
                ("--summary", args.summary, write_json, result.summary)]
     for option, path, write, data in outputs:
-        if path:
+        if path is not None:
             try:
                 write(path, data)
             except OSError as exc:

@@ -112,6 +112,10 @@ def _parser() -> argparse.ArgumentParser:
 
 def write_layout(out: str, config: str | None) -> int:
     """``--layout``: write the scenario's layout; the exit code (2: bad input)."""
+    if not out:
+        print("wolfhunt-view: error: --layout: an empty path; allowed: a file path",
+              file=sys.stderr)
+        return 2
     try:
         scenario = load_scenario(config) if config else load_scenario(default_scenario_path())
         write_json(Path(out), layout(scenario))
