@@ -274,6 +274,11 @@ def test_a_parent_killed_outright_leaves_no_worker_behind(tmp_path):
     (["--preset", "everything"], "--preset: 'everything' is not a known preset; allowed: "
      "open, results"),
     (["--preset", "open", "--first-seed", "-1"], "--first-seed: -1 is too small"),
+    (["--strategies", "paper", "paper"], "--strategies: paper is given twice"),
+    (["--prey", "maxmin", "--prey-speed-ratio", "0.8", "0.8"], "--prey-speed-ratio: 0.8 is "
+     "given twice"),
+    (["--random", "2", "--size", "inf"], "--size: inf is not a side; allowed: a finite"),
+    (["--seeds", "1", "--doc", "."], "--doc: '.' is not a file path"),
     (["--preset", "open", "--sets", "open-inside-gap-1.0-4"], "--sets: open-inside-gap-1.0-4: "
      "not a set of the preset open (did you mean open-inside-gap-1-4?); allowed: "),
     (["--preset", "open", "--max-iterations", "9"], "allowed: --preset with only --sets, "
@@ -288,6 +293,20 @@ def test_bad_input_exits_2_with_a_message(tmp_path, capsys, argv, words):
     err = capsys.readouterr().err
     assert words in err and "Traceback" not in err
     assert not (tmp_path / "out").exists()
+
+
+@pytest.mark.parametrize("where", ["out", "doc"])
+def test_an_output_folder_that_cannot_be_made_is_refused_before_any_run(tmp_path, capsys,
+                                                                         monkeypatch, where):
+    monkeypatch.setattr(experiments, "execute", lambda *_: pytest.fail("it ran"))
+    (tmp_path / "afile").write_text("")
+    out, doc = tmp_path / "out", tmp_path / "doc.md"
+    if where == "out":
+        out = tmp_path / "afile" / "out"
+    else:
+        doc = tmp_path / "afile" / "doc.md"
+    assert experiments.main([*SMALL, "--out", str(out), "--doc", str(doc)]) == 2
+    assert (f"--{where}: {tmp_path / 'afile'}" in capsys.readouterr().err)
 
 
 def test_earlier_results_are_never_overwritten(tmp_path, capsys):

@@ -1,0 +1,212 @@
+"""The command line of ``wolfhunt-experiments``: its options, and the sets they ask for.
+
+:func:`parser` is the argument parser; :func:`specs_from_args` turns its arguments into
+sets (:class:`~wolfhunt_ros.study.presets.SetSpec`) or a :class:`ConfigError` that names
+the option; :func:`check_out` and :func:`make_folders` check and make the output folders
+before any run, so that no run is made to be lost.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import difflib
+import math
+from collections.abc import Sequence
+from pathlib import Path
+
+from ..cli import PREY_MOTIONS, add_engine_option, add_sensing_options, sensing_overrides
+from ..core.config import ConfigError, default_scenario_path
+from ..core.strategy import STRATEGIES
+from .presets import PRESETS, SetSpec
+from .sweep import parse_sweep
+
+
+def parser() -> argparse.ArgumentParser:
+    """``wolfhunt-experiments``'s argument parser (docs/experiments.md has every option)."""
+    command = argparse.ArgumentParser(
+        allow_abbrev=False, prog="wolfhunt-experiments", description="Run many headless hunts "
+        "with several strategies side by side; write runs.csv, summary.json and figures.")
+    command.add_argument("--out", required=True, help="output folder (new or empty)")
+    command.add_argument("--preset", metavar="NAME", help="a predefined set of "
+                        "experiments (results: the measurement of docs/results.md; "
+                        "sensitivity: the parameter sweeps of docs/sensitivity.md; "
+                        "robustness: noisy, late and lost poses on both engines, "
+                        "docs/robustness_results.md; open: encirclement in the open field, "
+                        "docs/open.md); replaces the set options but --seeds and --first-seed")
+    command.add_argument("--sets", nargs="+", metavar="NAME", help="with --preset: run only "
+                        "these of its sets (by name)")
+    sets = command.add_argument_group("sets (without --preset)")
+    sets.add_argument("--config", nargs="+", default=[], help="scenario files, one set each")
+    sets.add_argument("--random", type=int, metavar="N", help="N random scenes per robot "
+                      "count, one run each (seed = the scene's)")
+    sets.add_argument("--robots", type=int, nargs="+", default=[4, 6, 8],
+                      help="robot counts of the random scenes (default 4 6 8)")
+    sets.add_argument("--obstacles", type=int, nargs=2, default=[6, 12], metavar=("LOW", "HIGH"),
+                      help="obstacle count range of the random scenes (default 6 12)")
+    sets.add_argument("--obstacle-radius", type=float, nargs=2, default=[0.5, 1.0],
+                      metavar=("LOW", "HIGH"), help="obstacle radius range (default 0.5 1)")
+    sets.add_argument("--size", type=float, default=20.0,
+                      help="side of the random scenes' square workspace (default 20)")
+    sets.add_argument("--prey-count", type=int, default=1, help="prey per random scene")
+    sets.add_argument("--seeds", type=int,
+                      help="seeds per scenario file (default 100; refused with --random alone); "
+                      "with --preset, the seeds (or random scenes) of every set of the "
+                      "preset instead of its own")
+    sets.add_argument("--first-seed", type=int, help="first seed (default 0); with --preset, "
+                      "the first seed (or random scene) of every set of the preset")
+    sets.add_argument("--prey", metavar="MOTION", help="prey motion override: "
+                      f"{', '.join(PREY_MOTIONS)}")
+    sets.add_argument("--prey-speed-ratio", type=float, nargs="+", default=[],
+                      help="speed ratios of a prey that flees (--prey evasive, maxmin, "
+                      "voronoi or gap), one set each")
+    sets.add_argument("--max-iterations", type=int, help="iteration limit override")
+    sets.add_argument("--sweep", nargs="+", default=[], metavar="FIELD=VALUES",
+                      help="run every set at every point of the grid of these fields, each "
+                      "FIELD=START:STOP:COUNT (COUNT values, both ends included) or "
+                      "FIELD=V1,V2,...; a field is a parameter of the scenario file, e.g. "
+                      "wsa.step_factor or apf.repulsion")
+    add_engine_option(sets)
+    add_sensing_options(command)
+    command.add_argument("--strategies", nargs="+",
+                        help=f"strategies to compare (default all: {' '.join(STRATEGIES)})")
+    command.add_argument("--jobs", type=int, help="worker processes (default: the number of "
+                        "cores)")
+    command.add_argument("--cluster", metavar="ADDRESS", help="run on the Dask distributed "
+                        "cluster whose scheduler is at ADDRESS (e.g. tcp://host:8786) "
+                        "instead of local processes")
+    command.add_argument("--doc", help="also write the results page (Markdown; with a "
+                        "preset, the preset's page) here, its figures beside it in <name>/")
+    return command
+
+
+SET_OPTIONS = ("config", "random", "prey", "max_iterations", "sweep", "engine")
+
+
+def _nearest_set(name: str, names: Sequence[str]) -> str | None:
+    """The set ``name`` most likely meant, or ``None``.
+
+    Its numbers written as the names write them (``%g``: ``1.0`` is ``1``), else the
+    closest spelling (:mod:`difflib`).
+    """
+
+    def number(word: str) -> str:
+        try:
+            return f"{float(word):g}"
+        except ValueError:
+            return word
+    written = "-".join(number(word) for word in name.split("-"))
+    if written in names:
+        return written
+    close = difflib.get_close_matches(name, names, n=1)
+    return close[0] if close else None
+
+
+def specs_from_args(args: argparse.Namespace) -> list[SetSpec]:
+    """The sets the command line asks for; :class:`ConfigError` on a bad combination."""
+    if args.preset is not None and args.preset not in PRESETS:
+        raise ConfigError("--preset", f"{args.preset!r} is not a known preset",
+                          ", ".join(sorted(PRESETS)))
+    if args.prey is not None and args.prey not in PREY_MOTIONS:
+        raise ConfigError("--prey", f"{args.prey!r} is not a known choice",
+                          ", ".join(PREY_MOTIONS))
+    if args.sets and not args.preset:
+        raise ConfigError("--sets", "given without --preset", "--preset NAME --sets SET ...")
+    if args.preset:
+        given = [f"--{o.replace('_', '-')}" for o in (*SET_OPTIONS, *sensing_overrides(args))
+                 if getattr(args, o) is not None and getattr(args, o) != []]
+        specs = PRESETS[args.preset].sets()
+        fixed = all(spec.strategies for spec in specs)  # no --strategies to choose from
+        if given or args.prey_speed_ratio:
+            raise ConfigError("--preset", f"it sets the experiments itself, but "
+                              f"{', '.join(given) or '--prey-speed-ratio'} was given",
+                              "--preset with only --sets, --seeds, --first-seed, --out, "
+                              f"{'' if fixed else '--strategies, '}--jobs, --cluster, --doc")
+        for option, value, low in (("--seeds", args.seeds, 1),
+                                   ("--first-seed", args.first_seed, 0)):
+            if value is not None and value < low:
+                raise ConfigError(option, f"{value} is too small", f"an integer >= {low}")
+        if args.seeds is not None:
+            specs = [dataclasses.replace(spec, seeds=args.seeds) for spec in specs]
+        if args.first_seed is not None:
+            specs = [dataclasses.replace(spec, first_seed=args.first_seed) for spec in specs]
+        if args.strategies and fixed:
+            raise ConfigError("--strategies", f"the {args.preset} preset sets the strategies "
+                              "of each of its sets", f"--preset {args.preset} without "
+                              "--strategies")
+        if args.sets:
+            names = [spec.name for spec in specs]
+            unknown = [name for name in args.sets if name not in names]
+            if unknown:
+                near = _nearest_set(unknown[0], names)
+                hint = f" (did you mean {near}?)" if near else ""
+                raise ConfigError("--sets", f"{', '.join(unknown)}: not a set of the preset "
+                                  f"{args.preset}{hint}", ", ".join(names))
+            specs = [spec for spec in specs if spec.name in args.sets]
+        return specs
+    seeds = 100 if args.seeds is None else args.seeds
+    first_seed = 0 if args.first_seed is None else args.first_seed
+    checks = [("--seeds", seeds, 1), ("--prey-count", args.prey_count, 1),
+              ("--first-seed", first_seed, 0),
+              *(("--robots", n, 3 * args.prey_count) for n in args.robots)]
+    if args.random is not None:
+        checks.append(("--random", args.random, 1))
+    for option, value, low in checks:
+        if value < low:
+            raise ConfigError(option, f"{value} is too small", f"an integer >= {low}")
+    if not 0 <= args.obstacles[0] <= args.obstacles[1]:
+        raise ConfigError("--obstacles", f"{args.obstacles} is not a range",
+                          "0 <= LOW <= HIGH")
+    if not (math.isfinite(args.size) and args.size > 0):
+        raise ConfigError("--size", f"{args.size} is not a side", "a finite number > 0")
+    if not 0 < args.obstacle_radius[0] <= args.obstacle_radius[1]:
+        raise ConfigError("--obstacle-radius", f"{args.obstacle_radius} is not a range",
+                          "0 < LOW <= HIGH")
+    if args.seeds is not None and args.random and not args.config:
+        raise ConfigError("--seeds", "given with --random alone: a random scene runs once, "
+                          "with the scene's seed", "--random N for N scenes per robot "
+                          "count, or --seeds with --config FILE ...")
+    if args.prey_speed_ratio and args.prey in (None, "random"):
+        raise ConfigError("--prey-speed-ratio", "given without a prey that flees",
+                          "--prey evasive|maxmin|voronoi|gap --prey-speed-ratio R [R ...]")
+    common = {"prey": args.prey, "max_iterations": args.max_iterations,
+              "first_seed": first_seed, "sweep": parse_sweep(args.sweep),
+              "sensing": tuple(sensing_overrides(args).items()), "engine": args.engine}
+    specs = [SetSpec(Path(c).stem, c, seeds=seeds, **common) for c in args.config]
+    if args.random:
+        suffix = f"-{args.prey_count}prey" if args.prey_count > 1 else ""
+        specs += [SetSpec(f"random-{n}{suffix}", robots=n, seeds=args.random,
+                          obstacles=tuple(args.obstacles), size=args.size,
+                          obstacle_radius=tuple(args.obstacle_radius),
+                          prey_count=args.prey_count, **common) for n in args.robots]
+    if not specs:
+        specs = [SetSpec("paper", str(default_scenario_path()), seeds=seeds, **common)]
+    if args.prey_speed_ratio:
+        specs = [dataclasses.replace(s, name=f"{s.name}-{args.prey}-{r:g}", speed_ratio=r)
+                 for s in specs for r in args.prey_speed_ratio]
+    if len({s.name for s in specs}) < len(specs):
+        raise ConfigError("--config", "two sets have the same name (file stem)",
+                          "scenario files with different names")
+    return specs
+
+
+def check_out(path: Path) -> None:
+    """Refuse an ``--out`` that exists and is not an empty folder."""
+    if path.exists() and (not path.is_dir() or any(path.iterdir())):
+        raise ConfigError("--out", f"{path} exists and is not an empty folder",
+                          "a new or empty folder (earlier results are never overwritten)")
+
+
+def make_folders(out: Path, doc: str | None) -> None:
+    """Make ``--out`` and ``--doc``'s folder before any run: no result is made to be lost."""
+    if doc is not None and (not doc or Path(doc).is_dir()):
+        raise ConfigError("--doc", f"{doc!r} is not a file path", "a Markdown file's path")
+    for option, folder in (*((("--doc", Path(doc).parent),) if doc else ()), ("--out", out)):
+        if folder.exists() and not folder.is_dir():
+            raise ConfigError(option, f"{folder} is a file, not a folder",
+                              "a folder that can be made and written")
+        try:
+            folder.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise ConfigError(option, f"{folder} cannot be made ({exc.strerror})",
+                              "a folder that can be made and written") from exc
