@@ -80,6 +80,18 @@ def test_s3_the_world_publishes_the_state_of_d_steps_before_the_start_first():
     assert observed == [0.0, 0.0, 0.0, 1.0]
 
 
+def test_s3_a_delay_longer_than_the_run_shows_the_start_throughout_in_bounded_memory():
+    # 1e9 s are 1e10 control steps: a buffer of them would not fit in memory. Within a run
+    # of 2 iterations (20 steps) every state is seen as the start's.
+    short = dataclasses.replace(sensing(pose_delay=1e9), max_iterations=2)
+    seen = Sensing(short, 0)
+    steps = short.max_iterations * short.steps_per_iteration
+    observed = {seen.observe(state([float(k), 1.0]), None, [(9.0, 1.0)]).positions[0, 0]
+                for k in range(steps)}
+    assert observed == {0.0}
+    assert run(short, 0).summary["iterations"] == 2
+
+
 def test_s4_a_lost_pose_leaves_the_last_one_got_and_the_first_is_never_lost():
     seen = Sensing(sensing(pose_drop=0.5), 3)
     uniforms = agent_generator(3, STREAM)

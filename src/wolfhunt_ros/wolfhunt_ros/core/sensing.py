@@ -148,8 +148,11 @@ class Sensing:
         self._params = params
         self._workspace = scenario.workspace
         self._generator = agent_generator(seed, STREAM)
+        # A delay longer than the run shows the start's sample throughout, as the run's
+        # length does: the buffer is no longer than that (eq. S3's steps may be billions).
+        run_steps = scenario.max_iterations * scenario.steps_per_iteration
         self._samples: deque[_Sample] = deque(
-            maxlen=delay_steps(params.pose_delay, scenario.control_period) + 1)
+            maxlen=min(delay_steps(params.pose_delay, scenario.control_period), run_steps) + 1)
         self._kept: Observation | None = None
 
     def observe(self, positions: Array, headings: Array | None,
