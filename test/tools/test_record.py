@@ -179,6 +179,18 @@ def test_the_recorder_refuses_an_existing_output_folder(tmp_path):
     assert "exists already" in result.stderr and "Traceback" not in result.stderr
 
 
+@pytest.mark.parametrize("value", ["0", "-1", "nan", "inf", "soon"])
+def test_a_discovery_period_that_is_not_a_period_is_refused_before_any_bag(tmp_path, value):
+    # inf reached rclpy's create_timer: an OverflowError traceback, and a half-made bag.
+    bag = tmp_path / "bag"
+    result = subprocess.run(recorder_command(bag, "-a", "--discovery-period", value),
+                            capture_output=True, text=True, timeout=WAIT_SEC)
+    assert result.returncode == 2
+    assert (f"--discovery-period: {value!r} is not a period; allowed: a finite number of "
+            "seconds > 0") in result.stderr and "Traceback" not in result.stderr
+    assert not bag.exists()
+
+
 def test_the_world_waits_for_its_own_recorder_only(ros_context, ros_node, ros_executor):
     world = WorldNode(context=ros_context,
                       parameter_overrides=[Parameter("wait_for_recorder", value="/runs/a/bag")])

@@ -8,6 +8,7 @@
 from __future__ import annotations
 
 import argparse
+import math
 import textwrap
 
 from .core.config import option_name
@@ -82,6 +83,18 @@ def sensing_overrides(args: argparse.Namespace) -> dict[str, float]:
     """The sensing options given on the command line, by field name."""
     return {spec.name: getattr(args, spec.name) for spec in params_of(SensingParams)
             if getattr(args, spec.name) is not None}
+
+
+def period(text: str) -> float:
+    """An ``argparse`` type: a period in seconds, a finite number > 0 (a timer's)."""
+    try:
+        value = float(text)
+    except ValueError:
+        value = math.nan
+    if not 0.0 < value < math.inf:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a period; allowed: a finite "
+                                         "number of seconds > 0")
+    return value
 
 
 def counted(count: int, noun: str) -> str:

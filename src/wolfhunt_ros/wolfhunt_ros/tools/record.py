@@ -44,7 +44,7 @@ from rosbags.interfaces import (
 )
 from std_msgs.msg import String
 
-from ..cli import counted
+from ..cli import counted, period
 from ..graph.support import StopSignal, spin_while, topic_name_problem, topic_qos
 from ..graph.topics import RECORDER_READY
 from .bagfile import BagError, BagWriter
@@ -165,7 +165,7 @@ def _parser() -> argparse.ArgumentParser:
                         "rosbag2_<date>_<time> in the current folder)")
     parser.add_argument("--require", nargs="+", default=[], metavar="TOPIC",
                         help="announce readiness once these topics have matched publishers")
-    parser.add_argument("--discovery-period", type=float, default=0.1,
+    parser.add_argument("--discovery-period", type=period, default=0.1,
                         help="seconds between looks for new topics (default 0.1)")
     return parser
 
@@ -177,8 +177,6 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(remove_ros_args(all_args)[1:])
     if args.all == bool(args.topics):
         parser.error("give topics to record, or -a for all of them (not both)")
-    if not args.discovery_period > 0:
-        parser.error(f"--discovery-period must be > 0 seconds, got {args.discovery_period}")
     for topic in [*args.topics, *args.require]:
         problem = topic_name_problem(topic)
         if problem:

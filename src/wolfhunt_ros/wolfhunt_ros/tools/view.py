@@ -32,6 +32,7 @@ import foxglove
 from rclpy.topic_endpoint_info import TopicEndpointInfo
 from rclpy.utilities import remove_ros_args
 
+from ..cli import period
 from ..core.config import ConfigError, default_scenario_path, load_scenario
 from ..core.io import write_json
 from ..graph.support import run_node
@@ -100,7 +101,7 @@ def _parser() -> argparse.ArgumentParser:
                         "0.0.0.0 for every interface)")
     parser.add_argument("--port", type=int, default=DEFAULT_PORT,
                         help=f"TCP port (default {DEFAULT_PORT}; 0: any free port)")
-    parser.add_argument("--discovery-period", type=float, default=0.1,
+    parser.add_argument("--discovery-period", type=period, default=0.1,
                         help="seconds between looks for new topics (default 0.1)")
     parser.add_argument("--layout", metavar="OUT", help="write the Foxglove layout of the "
                         "--config scenario's team and prey to OUT (JSON) and exit; serve "
@@ -138,8 +139,6 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(remove_ros_args(all_args)[1:])
     if not 0 <= args.port <= 65535:
         parser.error(f"--port must be in [0, 65535], got {args.port}")
-    if not args.discovery_period > 0:
-        parser.error(f"--discovery-period must be > 0 seconds, got {args.discovery_period}")
     if args.layout is not None:
         return write_layout(args.layout, args.config)
     if args.config is not None:
