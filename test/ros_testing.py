@@ -211,6 +211,16 @@ def exit_codes(procs: dict[str, subprocess.Popen], deadline: float,
     return codes
 
 
+DEMO = Path(__file__).resolve().parents[1] / "scripts" / "run_demo.sh"
+#: Bounded waits for a run of the demo, generous for a loaded 2-core machine.
+RUN_TIMEOUT_SEC = 300
+
+
+def demo_env(domain_id: int) -> dict[str, str]:
+    """The environment of a demo run on ``domain_id``."""
+    return {**os.environ, "ROS_DOMAIN_ID": str(domain_id)}
+
+
 #: How long a demo may take to stop its processes after SIGINT (run_demo.sh escalates to
 #: SIGTERM and SIGKILL 5 s apart, the recorder last) before a test kills it.
 DEMO_STOP_SEC = 60.0

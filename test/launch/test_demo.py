@@ -17,7 +17,15 @@ import pytest
 import yaml
 from PIL import Image
 
-from ros_testing import processes_mentioning, reserved_domain_id, stop_demo, two_prey_config
+from ros_testing import (
+    DEMO,
+    RUN_TIMEOUT_SEC,
+    demo_env,
+    processes_mentioning,
+    reserved_domain_id,
+    stop_demo,
+    two_prey_config,
+)
 from wolfhunt_msgs.msg import HuntStatus
 from wolfhunt_ros.core.config import (
     default_scenario_path,
@@ -36,18 +44,10 @@ from wolfhunt_ros.launch.supervisor import PIDS_FILE, RECORDER
 from wolfhunt_ros.tools.bagfile import bag_counts
 from wolfhunt_ros.tools.bagtrace import trace_from_bag
 
-REPO = Path(__file__).resolve().parents[2]
-DEMO = REPO / "scripts" / "run_demo.sh"
-#: Bounded waits, generous for a loaded 2-core machine.
-RUN_TIMEOUT_SEC = 300
 #: hunt.png: 1.5 times the size of one figure, in pixels.
 SUMMARY_SIZE = (1440, 1080)
 #: A hunt that cannot end by itself: nobody gets within a capture radius of 1 cm.
 ENDLESS = "capture: {radius: 0.01}\nmax_iterations: 100000\n"
-
-
-def demo_env(domain_id: int) -> dict[str, str]:
-    return {**os.environ, "ROS_DOMAIN_ID": str(domain_id)}
 
 
 def wait_for_log(path: Path, text: str) -> None:

@@ -28,12 +28,18 @@ from rclpy.executors import SingleThreadedExecutor
 from rclpy.serialization import deserialize_message, serialize_message
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 from std_msgs.msg import String
-from test_demo import DEMO, RUN_TIMEOUT_SEC, demo_env
 from visualization_msgs.msg import MarkerArray
 from websockets.exceptions import InvalidStatus
 from websockets.sync.client import connect
 
-from ros_testing import processes_mentioning, reserved_domain_id, spin_until
+from ros_testing import (
+    DEMO,
+    RUN_TIMEOUT_SEC,
+    demo_env,
+    processes_mentioning,
+    reserved_domain_id,
+    spin_until,
+)
 from wolfhunt_ros.core.config import default_scenario_path, load_scenario
 from wolfhunt_ros.core.engine import run
 from wolfhunt_ros.core.io import read_jsonl

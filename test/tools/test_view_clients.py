@@ -17,9 +17,8 @@ import subprocess
 from pathlib import Path
 
 import pytest
-from test_demo import DEMO, demo_env
 
-from ros_testing import processes_mentioning, reserved_domain_id
+from ros_testing import DEMO, demo_env, processes_mentioning, reserved_domain_id
 from wolfhunt_ros.core.config import default_scenario_path
 from wolfhunt_ros.graph.topics import MARKERS, ROBOT_POSE
 from wolfhunt_ros.tools.bagfile import read_bag
