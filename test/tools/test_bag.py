@@ -2,6 +2,10 @@
 
 from __future__ import annotations
 
+import os
+import subprocess
+import sys
+
 import numpy as np
 import pytest
 from rclpy.qos import DurabilityPolicy, ReliabilityPolicy
@@ -159,6 +163,21 @@ def test_bag_info_reports_a_bag_and_exits_by_its_completeness(tmp_path, capsys):
             "Serialization Format: cdr | Offered QoS: best effort, volatile") in whole
     assert bag_tool.main(["info", str(tmp_path / "cut")]) == 1
     assert "Complete:          no (no metadata.yaml" in capsys.readouterr().out
+
+
+def test_bag_info_into_a_pipe_its_reader_closed_is_no_error(tmp_path):
+    # `wolfhunt-bag info BAG | head -1`: head is gone before the text is written.
+    write_strings(tmp_path / "whole", 3)
+    read, write = os.pipe()
+    os.close(read)
+    try:
+        result = subprocess.run([sys.executable, "-m", "wolfhunt_ros.tools.bag", "info",
+                                 str(tmp_path / "whole")], stdout=write, stderr=subprocess.PIPE,
+                                text=True, timeout=60)
+    finally:
+        os.close(write)
+    assert result.returncode == 0, result.stderr
+    assert result.stderr == ""
 
 
 def test_bag_info_takes_a_run_folder_for_its_bag(tmp_path, capsys):

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import os
 import sys
 import time
 from collections.abc import Iterable, Sequence
@@ -209,7 +210,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     except (BagError, OSError) as exc:
         return _error(str(exc))
     if args.command == "info":
-        print(info_text(summary))
+        try:
+            print(info_text(summary), flush=True)
+        except BrokenPipeError:  # its reader had enough (| head): not an error
+            os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 0 if summary.complete else EXIT_INCOMPLETE
     return _play(args, summary, all_args)
 
@@ -238,6 +242,10 @@ def _play(args: argparse.Namespace, summary: BagSummary, all_args: list[str]) ->
           + (", in a loop" if args.loop else ""), flush=True)
     stop = StopSignal().catch()
     wait = str(Path(args.wait_for_recorder).absolute()) if args.wait_for_recorder else None
+    if wait is not None:
+        print(f"wolfhunt-bag: waiting for the recorder of {wait} to say it is ready (on "
+              f"{RECORDER_READY.name}) and for a subscriber on every played topic; Ctrl-C "
+              "stops", flush=True)
     rclpy.init(args=all_args, signal_handler_options=SignalHandlerOptions.NO)
     node = PlayerNode(topics, wait)
     published, played = 0, 0.0
