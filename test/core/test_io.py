@@ -55,3 +55,10 @@ def test_a_folder_is_refused_before_anything_is_written(tmp_path):
     with pytest.raises(IsADirectoryError):
         JsonlStream(tmp_path)
     assert list(tmp_path.iterdir()) == []
+
+
+def test_a_line_that_is_not_json_is_named_by_its_line_in_the_file(tmp_path):
+    path = tmp_path / "trace.jsonl"
+    path.write_text('{"iteration": 0}\n\n{"iteration": 1}\n{"iteration": 2, "tar\n')
+    with pytest.raises(ValueError, match=r"^line 4, column 22: Invalid control character at"):
+        read_jsonl(path)

@@ -113,6 +113,17 @@ def write_bytes(path: str | Path, data: bytes) -> None:
 
 
 def read_jsonl(path: str | Path) -> list[Any]:
-    """Read a JSON Lines file."""
+    """Read a JSON Lines file.
+
+    :raises ValueError: a line is not JSON; the message gives the file's line number.
+    """
+    rows = []
     with Path(path).open(encoding="utf-8") as stream:
-        return [json.loads(line) for line in stream if line.strip()]
+        for number, line in enumerate(stream, 1):
+            if not line.strip():
+                continue
+            try:
+                rows.append(json.loads(line))
+            except json.JSONDecodeError as exc:
+                raise ValueError(f"line {number}, column {exc.colno}: {exc.msg}") from None
+    return rows
