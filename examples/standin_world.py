@@ -41,9 +41,11 @@ import rclpy
 import yaml
 from geometry_msgs.msg import Pose, PoseStamped, Twist
 from nav_msgs.msg import Odometry
+from rclpy.exceptions import InvalidTopicNameException
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
+from rclpy.validate_full_topic_name import validate_full_topic_name
 
 RADIUS = 0.2
 CAPTURE_RADIUS = 2.0
@@ -55,6 +57,34 @@ LINGER_SEC = 1.0
 POSE_TYPES = {"pose": Pose, "pose_stamped": PoseStamped, "odometry": Odometry}
 
 
+def read_scene(path: str) -> dict:
+    """What the world needs of the scenario file: its walls, obstacles, robots and prey.
+
+    :raises ValueError: the file cannot be read, or a field is missing or of a wrong kind.
+    """
+    try:
+        scene = yaml.safe_load(Path(path).read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, yaml.YAMLError) as exc:
+        raise ValueError(f"cannot be read ({exc})") from None
+    field = "the file"
+    try:
+        field = "workspace"
+        ws = scene["workspace"]
+        bounds = tuple(float(ws[k]) for k in ("x_min", "x_max", "y_min", "y_max"))
+        field = "obstacles"
+        obstacles = [(float(o["center"][0]), float(o["center"][1]), float(o["radius"]))
+                     for o in scene["obstacles"]]
+        field = "robots"
+        robots = {str(r["name"]): [float(r["start"][0]), float(r["start"][1])]
+                  for r in scene["robots"]}
+        field = "target.start"
+        prey = [float(scene["target"]["start"][0]), float(scene["target"]["start"][1])]
+    except (KeyError, TypeError, IndexError, ValueError) as exc:
+        raise ValueError(f"{field}: missing or not as docs/parameters.md says "
+                         f"({type(exc).__name__}: {exc})") from None
+    return {"bounds": bounds, "obstacles": obstacles, "robots": robots, "prey": prey}
+
+
 class StandInWorld(Node):
     """Robots that obey cmd_vel, a randomly walking prey, and a judge of the capture."""
 
@@ -62,13 +92,11 @@ class StandInWorld(Node):
                  pose_type: str = "pose", robot_topic: str = "/{robot}/pose",
                  prey_topic: str = "/target/pose") -> None:
         super().__init__("standin_world")
-        ws = scene["workspace"]
-        self.bounds = (ws["x_min"], ws["x_max"], ws["y_min"], ws["y_max"])
-        self.obstacles = [(o["center"][0], o["center"][1], o["radius"])
-                          for o in scene["obstacles"]]
-        self.names = [r["name"] for r in scene["robots"]]
-        self.positions = {r["name"]: list(r["start"]) for r in scene["robots"]}
-        self.prey = list(scene["target"]["start"])
+        self.bounds = scene["bounds"]
+        self.obstacles = scene["obstacles"]
+        self.names = list(scene["robots"])
+        self.positions = {name: list(start) for name, start in scene["robots"].items()}
+        self.prey = list(scene["prey"])
         self.commands: dict[str, tuple[float, float, float]] = {}
         self.random = random.Random(seed)
         self.dt = 1.0 / rate
@@ -195,6 +223,25 @@ def reflect(value: float, low: float, high: float) -> float:
     return min(max(value, low), high)
 
 
+def option_problem(args: argparse.Namespace, robots: dict) -> str | None:
+    """What is wrong with the options (a rate, a topic, the result file), else ``None``."""
+    if not (0 < args.rate < math.inf and args.max_seconds > 0):
+        return "--rate must be a finite number > 0, --max-seconds a number > 0"
+    for option, topics in (("--robot-topic", [args.robot_topic.replace("{robot}", n)
+                                              for n in robots]),
+                           ("--prey-topic", [args.prey_topic])):
+        for topic in topics:
+            try:
+                validate_full_topic_name(topic)
+            except InvalidTopicNameException as exc:
+                why = str(exc).splitlines()[0].removeprefix("Invalid topic name: ").rstrip(":")
+                return f"{option}: {topic!r} is not a topic name ({why})"
+    if args.result is not None and (Path(args.result).is_dir()
+                                    or not Path(args.result).parent.is_dir()):
+        return f"--result: {args.result!r} is not a file in an existing folder"
+    return None
+
+
 def main() -> int:
     """Run the world until capture or ``--max-seconds``; print the result."""
     parser = argparse.ArgumentParser(allow_abbrev=False, description=__doc__.splitlines()[0])
@@ -211,14 +258,13 @@ def main() -> int:
                         help="the prey's pose topic (default /target/pose)")
     args = parser.parse_args()
     try:
-        scene = yaml.safe_load(Path(args.config).read_text(encoding="utf-8"))
-        scene["robots"], scene["target"]["start"]  # noqa: B018 - the fields it needs
-    except (OSError, yaml.YAMLError, KeyError, TypeError) as exc:
+        scene = read_scene(args.config)
+    except ValueError as exc:
         print(f"standin_world: error: --config {args.config}: {exc}", file=sys.stderr)
         return 2
-    if not (args.rate > 0 and args.max_seconds > 0):
-        print("standin_world: error: --rate and --max-seconds must be positive",
-              file=sys.stderr)
+    problem = option_problem(args, scene["robots"])
+    if problem:
+        print(f"standin_world: error: {problem}", file=sys.stderr)
         return 2
     rclpy.init()
     node = StandInWorld(scene, args.seed, args.rate, args.max_seconds, args.pose_type,

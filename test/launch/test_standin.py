@@ -15,6 +15,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 from ros_testing import ISOLATION_ENV, processes_mentioning, reserved_domain_id, stop_demo
 from wolfhunt_ros.core.config import default_scenario_path
 
@@ -105,3 +107,29 @@ def test_no_world_refuses_the_prey_options(tmp_path):
     assert result.returncode == 2
     assert result.stderr.count("\n") == 1
     assert "--prey: with --no-world the prey is the other world's" in result.stderr
+
+
+@pytest.mark.parametrize(("argv", "words"), [
+    (["--config", "{no_walls}"], "--config {no_walls}: workspace: missing or not as "
+     "docs/parameters.md says (KeyError: 'workspace')"),
+    (["--config", "{binary}"], "--config {binary}: cannot be read ("),
+    (["--robot-topic", "/{{name}}/pose"], "--robot-topic: '/{{name}}/pose' is not a topic "
+     "name (topic name must not contain characters other than"),
+    (["--prey-topic", "prey pose"], "--prey-topic: 'prey pose' is not a topic name"),
+    (["--result", "{tmp}"], "--result: '{tmp}' is not a file in an existing folder"),
+    (["--rate", "inf"], "--rate must be a finite number > 0"),
+])
+def test_the_stand_in_world_refuses_bad_input_in_one_line(tmp_path, argv, words):
+    no_walls = tmp_path / "no_walls.yaml"
+    no_walls.write_text("robots: []\n")
+    binary = tmp_path / "binary.yaml"
+    binary.write_bytes(b"\xd0\xff\x00")
+    names = {"no_walls": no_walls, "binary": binary, "tmp": tmp_path}
+    argv = [a.format(**names) for a in argv]
+    if "--config" not in argv:
+        argv += ["--config", str(default_scenario_path())]
+    result = subprocess.run([sys.executable, str(STANDIN), *argv], capture_output=True,
+                            text=True, timeout=WAIT_SEC, env={**os.environ, **ISOLATION_ENV})
+    assert result.returncode == 2, result.stderr
+    assert result.stderr.startswith(f"standin_world: error: {words.format(**names)}")
+    assert result.stderr.count("\n") == 1
