@@ -50,6 +50,27 @@ def test_echo_once_prints_a_published_pose(ros_context, ros_node, ros_executor):
         "orientation": {"x": 0.0, "y": 0.0, "z": 0.0, "w": 1.0}}
 
 
+def test_echo_refuses_a_type_no_publisher_of_the_topic_has(ros_context, ros_node,
+                                                           ros_executor):
+    # A subscription of another type would never get a message: say so instead.
+    node = ros_node("pose_source")
+    node.create_publisher(Pose, "/test/pose", STREAM_QOS)
+    ros_executor.add_node(node)
+    proc = echo(ros_context, "/test/pose", "nav_msgs/msg/Odometry", "--once", "--timeout",
+                str(WAIT_SEC))
+    try:
+        assert spin_until(ros_executor, lambda: proc.poll() is not None, WAIT_SEC + 30), \
+            "wolfhunt-echo did not exit"
+        _, err = proc.communicate(timeout=10)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == 2
+    assert err == ("wolfhunt-echo: error: type: /test/pose is published as "
+                   "geometry_msgs/msg/Pose, not nav_msgs/msg/Odometry; allowed: that type, or "
+                   "none (looked up)\n")
+
+
 def test_echo_gives_up_after_its_timeout_on_a_silent_topic(ros_context):
     proc = echo(ros_context, "/nobody/publishes/this", "--once", "--timeout", "0.5")
     out, err = proc.communicate(timeout=WAIT_SEC)

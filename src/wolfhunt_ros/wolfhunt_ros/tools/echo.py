@@ -5,7 +5,7 @@ subscription takes the QoS its publishers offer, so latched topics print their l
 message. Each message is printed as YAML followed by ``---``.
 
 Exit codes: 0 done (or Ctrl-C), 1 fewer messages than asked for (or none) arrived within
-``--timeout``, 2 bad input.
+``--timeout``, 2 bad input (a type given that no publisher of the topic has, too).
 """
 
 from __future__ import annotations
@@ -58,6 +58,10 @@ def message_to_yaml(msg: Any) -> str:
                           allow_unicode=True, width=sys.maxsize)
 
 
+class TypeMismatch(ValueError):
+    """The type given is not the type of any publisher of the topic."""
+
+
 class EchoNode(Node):
     """Finds the topic's type, subscribes, prints every message."""
 
@@ -75,12 +79,20 @@ class EchoNode(Node):
         return self.remaining is not None and self.remaining <= 0
 
     def try_subscribe(self) -> bool:
-        """Subscribe once the topic has a publisher; tell whether it is subscribed."""
+        """Subscribe once the topic has a publisher; tell whether it is subscribed.
+
+        :raises TypeMismatch: the type given is none of its publishers' (nothing would come).
+        """
         if self.subscription is not None:
             return True
         publishers = self.get_publishers_info_by_topic(self.topic)
         if not publishers:
             return False
+        types = sorted({p.topic_type for p in publishers})
+        if self.msgtype is not None and all(message_class(self.msgtype) is not message_class(t)
+                                            for t in types):
+            raise TypeMismatch(f"{self.topic} is published as {', '.join(types)}, not "
+                               f"{self.msgtype}; allowed: that type, or none (looked up)")
         msgtype = self.msgtype or publishers[0].topic_type
         self.subscription = self.create_subscription(
             message_class(msgtype), self.topic, self._on_message,
@@ -157,6 +169,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except ImportError as exc:  # the publishers' type is not installed here
         print(f"wolfhunt-echo: error: {node.topic if node else args.topic}: {exc}",
               file=sys.stderr)
+        code = 2
+    except TypeMismatch as exc:
+        print(f"wolfhunt-echo: error: type: {exc}", file=sys.stderr)
         code = 2
     except KeyboardInterrupt:  # a second Ctrl-C
         pass
