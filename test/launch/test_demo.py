@@ -302,6 +302,14 @@ def test_another_graph_on_the_domain_is_said_at_once(ros_context, ros_node, tmp_
     assert result.stderr.count("another graph runs") == 1
 
 
+def test_demo_refuses_a_run_folder_it_cannot_make_in_one_line(tmp_path, capsys):
+    (tmp_path / "afile").write_text("")
+    assert launcher.main(["--out", str(tmp_path / "afile" / "run")]) == 2
+    assert capsys.readouterr().err == (f"run_demo: error: --out: {tmp_path / 'afile' / 'run'} "
+                                       "cannot be created (Not a directory); allowed: a "
+                                       "writable folder\n")
+
+
 def test_demo_refuses_a_run_folder_that_holds_a_run(tmp_path):
     (tmp_path / "summary.json").write_text("{}")
     result = subprocess.run([str(DEMO), "--out", str(tmp_path)], capture_output=True,

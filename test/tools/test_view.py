@@ -289,4 +289,4 @@ def test_demo_refuses_a_view_port_in_use_in_one_line(tmp_path, capsys):
     assert code == 2
     assert err.count("\n") == 1, err
     assert err.startswith(f"run_demo: error: --view-port: cannot serve on 127.0.0.1:{port}")
-    assert not (Path(tmp_path) / "run" / "summary.json").exists()
+    assert not (Path(tmp_path) / "run").exists()  # nothing written: a rerun may use it

@@ -28,6 +28,7 @@ import json
 import os
 import resource
 import signal
+import socket
 import sys
 import textwrap
 import time
@@ -60,7 +61,7 @@ from ..core.io import write_json
 from ..core.scenario import FOREIGN_POLICIES, GraphParams, Scenario
 from ..graph.topics import TARGET_CMD_VEL, brain_args, graph_topics, hunter_remap_args
 from ..graph.watch import FOREIGN_ABORT
-from ..tools.view import SERVING
+from ..tools.view import DEFAULT_HOST, SERVING
 from ..tools.view_layout import layout
 from .picture import Picture
 from .processes import POLL_SEC, may_fork
@@ -172,6 +173,16 @@ def main(argv: Sequence[str] | None = None) -> int:
         scenario, out = _settings(args)
     except ConfigError as exc:
         print(f"run_demo: error: {exc}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    problem = _view_port_problem(args.view_port) if args.view else None
+    if problem:  # said before the run folder is made, so that a rerun may use it
+        print(f"run_demo: error: --view-port: {problem}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    try:
+        (out / "logs").mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        print(f"run_demo: error: --out: {out} cannot be created ({exc.strerror}); allowed: "
+              "a writable folder", file=sys.stderr)
         return EXIT_BAD_INPUT
     write_scenario(out / "scenario.yaml", scenario)
     env = {**DEFAULT_ENV, **os.environ, "ROS_LOG_DIR": str(out / "logs" / "ros")}
@@ -322,11 +333,6 @@ def _settings(args: argparse.Namespace) -> tuple[Scenario, Path]:
     if out.exists() and any(out.iterdir()):
         raise ConfigError("--out", f"{out} is not empty (it holds an earlier run?)",
                           "a new or empty folder")
-    try:
-        (out / "logs").mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise ConfigError("--out", f"{out} cannot be created ({exc.strerror})",
-                          "a writable folder") from None
     return scenario, out
 
 
@@ -408,6 +414,19 @@ def write_scenario(path: Path, scenario: Scenario) -> None:
     """Write the run's effective scenario (overrides applied), for its nodes, replots, reruns."""
     text = yaml.safe_dump(scenario_to_dict(scenario), sort_keys=False)
     path.write_text(text, encoding="utf-8")
+
+
+def _view_port_problem(port: int | None) -> str | None:
+    """Why the view could not serve on ``port``, else ``None`` (a port taken now)."""
+    if not port:  # any free port
+        return None
+    with socket.socket() as probe:
+        probe.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)  # as the view's server
+        try:
+            probe.bind((DEFAULT_HOST, port))
+        except OSError as exc:
+            return f"cannot serve on {DEFAULT_HOST}:{port}: {exc.strerror or exc}"
+    return None
 
 
 def _start_view(supervisor: Supervisor, port: int | None, deadline: float) -> str:
