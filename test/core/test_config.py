@@ -193,6 +193,19 @@ def test_a_key_given_twice_is_refused_with_its_place(tmp_path, text, field, line
     assert lines in info.value.problem
 
 
+@pytest.mark.parametrize(("text", "hint"), [("1e-1", "write 1.0e-1"), ("-2E3", "write -2.0E3")])
+def test_a_number_yaml_reads_as_text_says_how_to_write_it(tmp_path, text, hint):
+    # YAML 1.1 (PyYAML) needs a dot in a float with an exponent: 1e-1 is the string '1e-1'.
+    config = tmp_path / "exponent.yaml"
+    config.write_text(default_scenario_path().read_text().replace("max_step: 1.0",
+                                                                  f"max_step: {text}"))
+    with pytest.raises(ConfigError) as info:
+        load_scenario(config)
+    assert info.value.field_path == "target.max_step"
+    assert info.value.problem == (f"expected a number, got '{text}' (YAML reads an exponent "
+                                  f"without a dot as text: {hint})")
+
+
 def test_aliases_that_nest_or_refer_to_themselves_are_read_in_their_own_size(tmp_path):
     config = tmp_path / "aliases.yaml"
     config.write_text("seed: &a [*a]\n")  # a list that holds itself

@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import re
 from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -53,12 +54,23 @@ TOP_LEVEL_KEYS = ("workspace", "target", "robots", "obstacles", "seed", "max_ite
 NAME_ALLOWED = "a non-empty ROS name: a letter, then letters, digits or '_'"
 
 
+def _yaml_number_hint(value: Any) -> str:
+    """For a text YAML read as a string though it is a number (``1e-3``): how to write it."""
+    written = re.fullmatch(r"([+-]?\d+)([eE][+-]?\d+)", value) if isinstance(value, str) \
+        else None
+    if written is None:
+        return ""
+    return (f" (YAML reads an exponent without a dot as text: write "
+            f"{written[1]}.0{written[2]})")
+
+
 def _number(value: Any, path: str, bound: Bound | None = None, integer: bool = False) -> Any:
     noun = "integer" if integer else "number"
     kind = f"an {noun}" if integer else f"a {noun}"
     allowed = f"{kind} in {bound.describe(integer)}" if bound else f"a finite {noun}"
     if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise ConfigError(path, f"expected {kind}, got {value!r}", allowed)
+        raise ConfigError(path, f"expected {kind}, got {value!r}{_yaml_number_hint(value)}",
+                          allowed)
     if integer and not (isinstance(value, int) or float(value).is_integer()):
         raise ConfigError(path, f"expected {kind}, got {value!r}", allowed)
     if isinstance(value, int) and abs(value) > 2**63:
