@@ -279,6 +279,7 @@ def test_a_parent_killed_outright_leaves_no_worker_behind(tmp_path):
      "given twice"),
     (["--random", "2", "--size", "inf"], "--size: inf is not a side; allowed: a finite"),
     (["--seeds", "1", "--doc", "."], "--doc: '.' is not a file path"),
+    (["--random", "1", "--robots", "4", "--size", "2"], "--size: 2: could not place "),
     (["--preset", "open", "--sets", "open-inside-gap-1.0-4"], "--sets: open-inside-gap-1.0-4: "
      "not a set of the preset open (did you mean open-inside-gap-1-4?); allowed: "),
     (["--preset", "open", "--max-iterations", "9"], "allowed: --preset with only --sets, "
@@ -307,6 +308,14 @@ def test_an_output_folder_that_cannot_be_made_is_refused_before_any_run(tmp_path
         doc = tmp_path / "afile" / "doc.md"
     assert experiments.main([*SMALL, "--out", str(out), "--doc", str(doc)]) == 2
     assert (f"--{where}: {tmp_path / 'afile'}" in capsys.readouterr().err)
+
+
+def test_an_error_in_one_of_several_scenario_files_names_that_file(tmp_path, capsys):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(default_scenario_path().read_text().replace("seed: 0", "seed: north"))
+    assert experiments.main(["--config", str(default_scenario_path()), str(bad), "--seeds",
+                             "1", "--out", str(tmp_path / "out")]) == 2
+    assert f"error: --config {bad}: seed: expected an integer" in capsys.readouterr().err
 
 
 def test_earlier_results_are_never_overwritten(tmp_path, capsys):

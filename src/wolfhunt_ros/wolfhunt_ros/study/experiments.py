@@ -251,6 +251,26 @@ def summarize_experiment(specs: Sequence[SetSpec], strategies: Sequence[str],
     return groups
 
 
+def _runs_of(spec: SetSpec) -> list[tuple[str, Scenario, int, Point]]:
+    """The set's runs, its errors named by the option behind them.
+
+    An error in its scenario file names the file; a random scene that cannot be drawn
+    (obstacles that do not fit) names ``--size``.
+    """
+    try:
+        return spec.runs()
+    except ConfigError as exc:
+        if spec.config is None:
+            raise
+        raise ConfigError(f"--config {spec.config}: {exc.field_path}", exc.problem,
+                          exc.allowed) from None
+    except ValueError as exc:
+        if spec.config is not None or spec.start is not None:
+            raise
+        raise ConfigError("--size", f"{spec.size:g}: {exc}", "a workspace that the "
+                          "--obstacles and robots fit in") from None
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point; 0 done, 1 stopped early (partial results written), 2 bad input."""
     args = parser().parse_args(argv)
@@ -274,7 +294,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         specs = specs_from_args(args)
         strategies = args.strategies or list(STRATEGIES)
         sets = [(spec, [Job(spec.name, label, scenario, strategy, seed, point, spec.start)
-                        for label, scenario, seed, point in spec.runs()
+                        for label, scenario, seed, point in _runs_of(spec)
                         for strategy in set_strategies(spec, strategies)]) for spec in specs]
         planned = sum(len(jobs) for _, jobs in sets)
         jobs = args.jobs or os.cpu_count() or 1
