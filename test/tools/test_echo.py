@@ -24,6 +24,17 @@ def echo(ros_context, *args: str) -> subprocess.Popen:
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
 
 
+def echo_output(ros_executor, proc: subprocess.Popen) -> tuple[str, str]:
+    """Spin the test's publishers until the echo ends (bounded); its stdout and stderr."""
+    try:
+        assert spin_until(ros_executor, lambda: proc.poll() is not None, WAIT_SEC + 30), \
+            "wolfhunt-echo did not exit"
+        return proc.communicate(timeout=10)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+
+
 def test_echo_once_prints_a_published_pose(ros_context, ros_node, ros_executor):
     node = ros_node("pose_source")
     pub = node.create_publisher(Pose, "/test/pose", STREAM_QOS)
@@ -33,13 +44,7 @@ def test_echo_once_prints_a_published_pose(ros_context, ros_node, ros_executor):
     ros_executor.add_node(node)
     started = time.monotonic()
     proc = echo(ros_context, "/test/pose", "--once", "--timeout", str(WAIT_SEC))
-    try:
-        assert spin_until(ros_executor, lambda: proc.poll() is not None, WAIT_SEC + 30), \
-            "wolfhunt-echo did not exit"
-        out, err = proc.communicate(timeout=10)
-    finally:
-        if proc.poll() is None:
-            proc.kill()
+    out, err = echo_output(ros_executor, proc)
     assert proc.returncode == 0, err
     if time.monotonic() - started < DISCOVERY_GRACE_SEC:  # it cannot have waited that long
         assert "no publisher" not in err
@@ -58,13 +63,7 @@ def test_echo_refuses_a_type_no_publisher_of_the_topic_has(ros_context, ros_node
     ros_executor.add_node(node)
     proc = echo(ros_context, "/test/pose", "nav_msgs/msg/Odometry", "--once", "--timeout",
                 str(WAIT_SEC))
-    try:
-        assert spin_until(ros_executor, lambda: proc.poll() is not None, WAIT_SEC + 30), \
-            "wolfhunt-echo did not exit"
-        _, err = proc.communicate(timeout=10)
-    finally:
-        if proc.poll() is None:
-            proc.kill()
+    _, err = echo_output(ros_executor, proc)
     assert proc.returncode == 2
     assert err == ("wolfhunt-echo: error: type: /test/pose is published as "
                    "geometry_msgs/msg/Pose, not nav_msgs/msg/Odometry; allowed: that type, or "
