@@ -142,8 +142,11 @@ class Graph:
         self.supervisor.procs[label].wait(timeout=WAIT_SEC)
 
     def spin(self, predicate, what: str) -> None:
-        """Spin the watcher until ``predicate()`` holds; fail after WAIT_SEC."""
-        assert spin_until(self.executor, predicate, WAIT_SEC), f"timed out waiting for {what}"
+        """Spin the watcher until ``predicate()`` holds; fail after WAIT_SEC, with the logs."""
+        if not spin_until(self.executor, predicate, WAIT_SEC):
+            tails = "\n".join(f"--- {log.name} ---\n{log.read_text(errors='replace')[-3000:]}"
+                              for log in sorted(self.logs.glob("*.log")))
+            pytest.fail(f"timed out waiting for {what}; the nodes' logs end:\n{tails}")
         failed = [label for label in self.supervisor.ended()
                   if self.supervisor.procs[label].returncode not in (0, -signal.SIGKILL)]
         assert not failed, f"{failed} failed; logs in {self.logs}"
