@@ -1,6 +1,6 @@
 """The command line of ``wolfhunt-experiments``: its options, and the sets they ask for.
 
-:func:`parser` is the argument parser; :func:`specs_from_args` turns its arguments into
+:func:`argument_parser` is the argument parser; :func:`specs_from_args` turns its arguments into
 sets (:class:`~wolfhunt_ros.study.presets.SetSpec`) or a :class:`ConfigError` that names
 the option; :func:`check_out` and :func:`make_folders` check and make the output folders
 before any run, so that no run is made to be lost.
@@ -22,21 +22,21 @@ from .presets import PRESETS, SetSpec
 from .sweep import parse_sweep
 
 
-def parser() -> argparse.ArgumentParser:
+def argument_parser() -> argparse.ArgumentParser:
     """``wolfhunt-experiments``'s argument parser (docs/experiments.md has every option)."""
-    command = argparse.ArgumentParser(
+    parser = argparse.ArgumentParser(
         allow_abbrev=False, prog="wolfhunt-experiments", description="Run many headless hunts "
         "with several strategies side by side; write runs.csv, summary.json and figures.")
-    command.add_argument("--out", required=True, help="output folder (new or empty)")
-    command.add_argument("--preset", metavar="NAME", help="a predefined set of "
+    parser.add_argument("--out", required=True, help="output folder (new or empty)")
+    parser.add_argument("--preset", metavar="NAME", help="a predefined set of "
                         "experiments (results: the measurement of docs/results.md; "
                         "sensitivity: the parameter sweeps of docs/sensitivity.md; "
                         "robustness: noisy, late and lost poses on both engines, "
                         "docs/robustness_results.md; open: encirclement in the open field, "
                         "docs/open.md); replaces the set options but --seeds and --first-seed")
-    command.add_argument("--sets", nargs="+", metavar="NAME", help="with --preset: run only "
+    parser.add_argument("--sets", nargs="+", metavar="NAME", help="with --preset: run only "
                         "these of its sets (by name)")
-    sets = command.add_argument_group("sets (without --preset)")
+    sets = parser.add_argument_group("sets (without --preset)")
     sets.add_argument("--config", nargs="+", default=[], help="scenario files, one set each")
     sets.add_argument("--random", type=int, metavar="N", help="N random scenes per robot "
                       "count, one run each (seed = the scene's)")
@@ -67,17 +67,17 @@ def parser() -> argparse.ArgumentParser:
                       "FIELD=V1,V2,...; a field is a parameter of the scenario file, e.g. "
                       "wsa.step_factor or apf.repulsion")
     add_engine_option(sets)
-    add_sensing_options(command)
-    command.add_argument("--strategies", nargs="+",
+    add_sensing_options(parser)
+    parser.add_argument("--strategies", nargs="+",
                         help=f"strategies to compare (default all: {' '.join(STRATEGIES)})")
-    command.add_argument("--jobs", type=int, help="worker processes (default: the number of "
+    parser.add_argument("--jobs", type=int, help="worker processes (default: the number of "
                         "cores)")
-    command.add_argument("--cluster", metavar="ADDRESS", help="run on the Dask distributed "
+    parser.add_argument("--cluster", metavar="ADDRESS", help="run on the Dask distributed "
                         "cluster whose scheduler is at ADDRESS (e.g. tcp://host:8786) "
                         "instead of local processes")
-    command.add_argument("--doc", help="also write the results page (Markdown; with a "
+    parser.add_argument("--doc", help="also write the results page (Markdown; with a "
                         "preset, the preset's page) here, its figures beside it in <name>/")
-    return command
+    return parser
 
 
 SET_OPTIONS = ("config", "random", "prey", "max_iterations", "sweep", "engine")

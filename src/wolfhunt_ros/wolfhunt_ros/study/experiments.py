@@ -54,7 +54,7 @@ from ..core.io import write_json
 from ..core.scenario import Scenario
 from ..core.strategy import STRATEGIES
 from ..core.trace import TraceRecord
-from .arguments import check_out, make_folders, parser, specs_from_args
+from .arguments import argument_parser, check_out, make_folders, specs_from_args
 from .cluster import CHUNK, ClusterBackend, WorkerCodeMismatch
 from .figures import write_figures
 from .open_field import OpenFieldWatch
@@ -273,7 +273,7 @@ def _runs_of(spec: SetSpec) -> list[tuple[str, Scenario, int, Point]]:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point; 0 done, 1 stopped early (partial results written), 2 bad input."""
-    args = parser().parse_args(argv)
+    args = argument_parser().parse_args(argv)
     out = Path(args.out)
     try:
         for name in args.strategies or ():
