@@ -20,29 +20,35 @@ from pathlib import Path
 from typing import Any
 
 
-def _in_place(path: Path) -> bool:
-    """Whether ``path`` is written in place: an existing non-file (a folder is refused)."""
+def _partial_of(path: Path) -> Path:
+    """The file to write for ``path``, which is then renamed to it unless it is ``path``.
+
+    ``<name>.partial`` beside it (its folder made), or ``path`` itself when that is an
+    existing non-file (a device, a FIFO: a rename would replace it).
+
+    :raises IsADirectoryError: ``path`` is a folder.
+    """
     try:
         mode = path.stat().st_mode
-    except OSError:
-        return False  # not there (yet): written beside it and renamed
+    except OSError:  # not there (yet)
+        mode = stat.S_IFREG
     if stat.S_ISDIR(mode):
         raise IsADirectoryError(errno.EISDIR, os.strerror(errno.EISDIR), str(path))
-    return not stat.S_ISREG(mode)
+    if not stat.S_ISREG(mode):
+        return path
+    path.parent.mkdir(parents=True, exist_ok=True)
+    return path.with_name(path.name + ".partial")
 
 
 def _atomic_write(path: Path, chunks: Iterable[str | bytes]) -> None:
-    in_place = _in_place(path)
-    if not in_place:
-        path.parent.mkdir(parents=True, exist_ok=True)
-    partial = path if in_place else path.with_name(path.name + ".partial")
+    partial = _partial_of(path)
     with partial.open("wb") as stream:
         for chunk in chunks:
             stream.write(chunk.encode("utf-8") if isinstance(chunk, str) else chunk)
         stream.flush()
-        if not in_place:
+        if partial != path:
             os.fsync(stream.fileno())
-    if not in_place:
+    if partial != path:
         os.replace(partial, path)
 
 
@@ -66,10 +72,7 @@ class JsonlStream:
 
     def __init__(self, path: str | Path) -> None:
         self.path = Path(path)
-        self._partial = self.path
-        if not _in_place(self.path):
-            self.path.parent.mkdir(parents=True, exist_ok=True)
-            self._partial = self.path.with_name(self.path.name + ".partial")
+        self._partial = _partial_of(self.path)
         self._stream: io.TextIOWrapper | None = self._partial.open("w", encoding="utf-8")
 
     def write(self, row: Any) -> None:
@@ -82,14 +85,13 @@ class JsonlStream:
         """Sync and rename the file to its name (once; later calls do nothing)."""
         if self._stream is None:
             return
-        if self._partial == self.path:  # written in place
-            self._stream.close()
-            self._stream = None
-            return
-        os.fsync(self._stream.fileno())
+        renamed = self._partial != self.path  # not written in place
+        if renamed:
+            os.fsync(self._stream.fileno())
         self._stream.close()
         self._stream = None
-        os.replace(self._partial, self.path)
+        if renamed:
+            os.replace(self._partial, self.path)
 
 
 def write_csv(path: str | Path, header: Sequence[str], rows: Iterable[Sequence[Any]]) -> None:
