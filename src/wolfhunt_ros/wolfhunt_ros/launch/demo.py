@@ -174,15 +174,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     except ConfigError as exc:
         print(f"run_demo: error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
-    problem = _view_port_problem(args.view_port) if args.view else None
-    if problem:  # said before the run folder is made, so that a rerun may use it
-        print(f"run_demo: error: --view-port: {problem}", file=sys.stderr)
-        return EXIT_BAD_INPUT
-    try:
-        (out / "logs").mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        print(f"run_demo: error: --out: {out} cannot be created ({exc.strerror}); allowed: "
-              "a writable folder", file=sys.stderr)
+    except ViewFailed as exc:
+        print(f"run_demo: error: --view-port: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
     write_scenario(out / "scenario.yaml", scenario)
     env = {**DEFAULT_ENV, **os.environ, "ROS_LOG_DIR": str(out / "logs" / "ros")}
@@ -298,6 +291,7 @@ def _settings(args: argparse.Namespace) -> tuple[Scenario, Path]:
     """The run's scenario (the config with the command line's overrides) and its folder.
 
     :raises ConfigError: a bad option or configuration; the folder is made here.
+    :raises ViewFailed: ``--view-port`` is taken (said before the folder is made).
     """
     config = Path(args.config).resolve() if args.config else default_scenario_path()
     if args.prey not in (None, *PREY_MOTIONS, TELEOP):
@@ -333,6 +327,14 @@ def _settings(args: argparse.Namespace) -> tuple[Scenario, Path]:
     if out.exists() and any(out.iterdir()):
         raise ConfigError("--out", f"{out} is not empty (it holds an earlier run?)",
                           "a new or empty folder")
+    problem = _view_port_problem(args.view_port) if args.view else None
+    if problem:  # before the run folder is made, so that a rerun may use it
+        raise ViewFailed(problem)
+    try:
+        (out / "logs").mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise ConfigError("--out", f"{out} cannot be created ({exc.strerror})",
+                          "a writable folder") from None
     return scenario, out
 
 
