@@ -66,9 +66,8 @@ def read_scene(path: str) -> dict:
         scene = yaml.safe_load(Path(path).read_text(encoding="utf-8"))
     except (OSError, UnicodeDecodeError, yaml.YAMLError) as exc:
         raise ValueError(f"cannot be read ({exc})") from None
-    field = "the file"
+    field = "workspace"
     try:
-        field = "workspace"
         ws = scene["workspace"]
         bounds = tuple(float(ws[k]) for k in ("x_min", "x_max", "y_min", "y_max"))
         field = "obstacles"
