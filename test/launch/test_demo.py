@@ -310,6 +310,15 @@ def test_demo_refuses_a_run_folder_it_cannot_make_in_one_line(tmp_path, capsys):
                                        "writable folder\n")
 
 
+@pytest.mark.parametrize("value", ["0", "-5", "nan"])
+def test_demo_refuses_a_timeout_that_is_not_positive(tmp_path, capsys, value):
+    assert launcher.main(["--timeout", value, "--out", str(tmp_path / "run")]) == 2
+    assert capsys.readouterr().err == (f"run_demo: error: --timeout: {float(value)} is not "
+                                       "positive; allowed: seconds > 0, or inf for no "
+                                       "limit\n")
+    assert not (tmp_path / "run").exists()
+
+
 def test_demo_refuses_a_run_folder_that_holds_a_run(tmp_path):
     (tmp_path / "summary.json").write_text("{}")
     result = subprocess.run([str(DEMO), "--out", str(tmp_path)], capture_output=True,

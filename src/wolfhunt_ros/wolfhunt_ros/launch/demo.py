@@ -125,7 +125,8 @@ def _parser() -> argparse.ArgumentParser:
     add_engine_option(parser)
     add_sensing_options(parser)
     parser.add_argument("--timeout", type=float, default=600.0,
-                        help="wall-clock limit of the whole run in seconds (default 600)")
+                        help="wall-clock limit of the whole run in seconds (default 600; "
+                        "inf: none)")
     parser.add_argument("--no-record", action="store_true",
                         help="do not record the run's topics to bag/")
     parser.add_argument("--no-plot", action="store_true",
@@ -316,7 +317,8 @@ def _settings(args: argparse.Namespace) -> tuple[Scenario, Path]:
         raise ConfigError("--prey", f"{TELEOP} drives one prey, and the config has "
                           f"{len(scenario.target.starts)}", ", ".join(PREY_MOTIONS))
     if not args.timeout > 0:
-        raise ConfigError("--timeout", f"{args.timeout} is not positive", "seconds > 0")
+        raise ConfigError("--timeout", f"{args.timeout} is not positive",
+                          "seconds > 0, or inf for no limit")
     if args.view_port is not None and not args.view:
         raise ConfigError("--view-port", "given without --view", "--view --view-port P")
     if args.view_port is not None and not 0 <= args.view_port <= 65535:
