@@ -16,6 +16,7 @@ from wolfhunt_ros.tools.bagfile import (
     BagError,
     BagIncompleteError,
     BagWriter,
+    NoHuntError,
     RawMessage,
     TopicSummary,
     bag_counts,
@@ -58,6 +59,21 @@ def test_a_closed_bag_reads_back_every_message_in_order(tmp_path):
     assert messages[3].msg.header.stamp.sec == 3
     assert list(messages[3].msg.active) == ["robot_1"]
     assert {m.msgtype for m in messages} == {STEP}
+
+
+def test_a_topic_the_bag_does_not_hold_has_no_message(tmp_path):
+    # rosbags reads every connection when given none: asking for a missing topic must not.
+    write_states(tmp_path / "bag", 3).close()
+    assert list(read_bag(tmp_path / "bag", ["/wolfhunt/scenario"])) == []
+    assert list(raw_messages(tmp_path / "bag", ["/wolfhunt/scenario"])) == []
+    assert len(list(read_bag(tmp_path / "bag", ["/wolfhunt/step", "/nothing"]))) == 3
+
+
+def test_a_bag_without_a_scenario_is_no_recording_of_a_hunt(tmp_path):
+    write_states(tmp_path / "bag", 3).close()
+    with pytest.raises(NoHuntError, match="holds no scenario on /wolfhunt/scenario: it is no "
+                       "recording of a wolfhunt world's hunt"):
+        trace_from_bag(tmp_path / "bag")
 
 
 def test_a_bag_never_closed_is_reported_incomplete(tmp_path):

@@ -17,10 +17,12 @@ from wolfhunt_ros.core.generate import random_scenario
 from wolfhunt_ros.core.io import write_jsonl
 from wolfhunt_ros.core.scenario import Obstacle
 from wolfhunt_ros.tools import plot, plot_input
+from wolfhunt_ros.tools.bagfile import BagWriter
 
 FIGURE_SIZE = (960, 720)
 SUMMARY_SIZE = (1440, 1080)
 GIF_SIZE = (576, 432)
+STRING = "std_msgs/msg/String"
 
 
 @pytest.fixture(scope="module")
@@ -138,6 +140,19 @@ def test_a_folder_without_a_bag_or_trace_is_bad_input(tmp_path, capsys):
     (tmp_path / "logs").mkdir()
     assert plot.main([str(tmp_path / "logs")]) == 2
     assert "is not a rosbag2 bag" in capsys.readouterr().err
+
+
+def test_a_bag_of_no_hunt_is_bad_input(tmp_path, capsys):
+    # A recording of some topics (a --no-world run's, say): no world published a scenario.
+    bag = BagWriter(tmp_path / "bag")
+    assert bag.add_topic("/rosout_text", STRING)
+    text = bag.store.types[STRING](data="hello")
+    bag.write("/rosout_text", 1, bytes(bag.store.serialize_cdr(text, STRING)))
+    bag.close()
+    assert plot.main([str(tmp_path / "bag")]) == 2
+    err = capsys.readouterr().err
+    assert f"{tmp_path / 'bag'} holds no scenario on /wolfhunt/scenario" in err
+    assert "Traceback" not in err
 
 
 @pytest.mark.parametrize(("edit", "words"), [

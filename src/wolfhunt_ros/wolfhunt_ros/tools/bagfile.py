@@ -47,6 +47,10 @@ class NotABagError(BagError):
     """A path that is no bag (nor a run folder holding one): bad input."""
 
 
+class NoHuntError(NotABagError):
+    """A bag that holds no hunt of a wolfhunt world (no scenario, no step): bad input."""
+
+
 class BagIncompleteError(BagError):
     """A bag whose recorder never closed it: its last messages and its index are missing."""
 
@@ -201,9 +205,15 @@ def opened_bag(path: str | Path) -> Iterator[AnyReader]:
 
 def bag_messages(reader: AnyReader, topics: Iterable[str] | None = None
                  ) -> Iterator[BagMessage]:
-    """Every message of an open bag (of ``topics``, default all), in time order."""
+    """Every message of an open bag (of ``topics``, default all), in time order.
+
+    None when the bag has none of ``topics`` (``AnyReader.messages`` takes an empty list of
+    connections for all of them).
+    """
     wanted = set(topics) if topics is not None else None
     connections = [c for c in reader.connections if wanted is None or c.topic in wanted]
+    if not connections:
+        return
     for connection, timestamp, raw in reader.messages(connections=connections):
         yield BagMessage(connection.topic, connection.msgtype, timestamp,
                          reader.deserialize(raw, connection.msgtype))
@@ -324,7 +334,9 @@ def raw_messages(path: str | Path, topics: Iterable[str] | None = None) -> Itera
         return
     try:
         connections = [c for c in reader.connections if wanted is None or c.topic in wanted]
-        for connection, timestamp, data in reader.messages(connections=connections):
+        # AnyReader.messages takes an empty list of connections for all of them.
+        for connection, timestamp, data in (reader.messages(connections=connections)
+                                            if connections else ()):
             yield RawMessage(connection.topic, timestamp, bytes(data))
     except (ReaderError, AnyReaderError) as exc:
         raise BagError(f"{path} cannot be read: {exc}") from None

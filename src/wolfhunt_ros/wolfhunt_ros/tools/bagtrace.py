@@ -29,7 +29,7 @@ from ..graph.topics import (
     STATUS,
     STEP,
 )
-from .bagfile import BagError, bag_messages, opened_bag
+from .bagfile import BagError, NoHuntError, bag_messages, opened_bag
 
 
 def _xy(point: Any) -> tuple[float, float]:
@@ -75,7 +75,9 @@ def bag_scenario(reader: AnyReader) -> Scenario:
     path = Path(str(reader.paths[0]))
     scenarios = [m.msg.data for m in bag_messages(reader, [SCENARIO.name])]
     if not scenarios:
-        raise BagError(f"{path} holds no scenario on {SCENARIO.name}")
+        raise NoHuntError(f"{path} holds no scenario on {SCENARIO.name}: it is no recording "
+                          "of a wolfhunt world's hunt (the world publishes it; a --no-world "
+                          "run's world is another's)")
     try:
         return scenario_from_text(scenarios[0], f"{path}: {SCENARIO.name}")
     except ConfigError as exc:
