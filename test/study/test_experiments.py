@@ -262,6 +262,13 @@ def test_a_parent_killed_outright_leaves_no_worker_behind(tmp_path):
     (["--strategies", "greedy"], "--strategies: 'greedy' is not a known strategy"),
     (["--seeds", "0"], "--seeds: 0 is too small"),
     (["--random", "2", "--robots", "5", "--prey-count", "2"], "--robots: 5 is too small"),
+    (["--random", "2", "--prey-count", "2"], "--prey-count: 2 prey need at least 6 robots a "
+     "scene, and the default --robots 4 6 8 has 4; allowed: --robots N ... with every N >= 6"),
+    (["--seeds", "2", "--obstacles", "6", "12"], "--obstacles: given without --random: it "
+     "shapes the random scenes; allowed: --random N --obstacles ..."),
+    (["--config", "x.yaml", "--prey-count", "2"], "--prey-count: given without --random"),
+    (["--preset", "open", "--size", "30"], "--preset: it sets the experiments itself, but "
+     "--size was given"),
     (["--prey-speed-ratio", "0.5"], "given without a prey that flees"),
     (["--prey", "evasive", "--prey-speed-ratio", "-1"], "--prey-speed-ratio: -1.0 is out"),
     (["--max-iterations", "0"], "--max-iterations: 0 is out of range"),

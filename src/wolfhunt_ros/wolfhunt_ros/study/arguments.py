@@ -14,12 +14,26 @@ import difflib
 import math
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
 from ..cli import PREY_MOTIONS, add_engine_option, add_sensing_options, sensing_overrides
 from ..core.config import ConfigError, default_scenario_path
 from ..core.strategy import STRATEGIES
 from .presets import PRESETS, SetSpec
 from .sweep import parse_sweep
+
+RANDOM_DEFAULTS: dict[str, Any] = {"robots": [4, 6, 8], "obstacles": [6, 12],
+                                   "obstacle_radius": [0.5, 1.0], "size": 20.0,
+                                   "prey_count": 1}
+"""The random scenes' options (``--robots`` ...) and their defaults; only with ``--random``."""
+
+
+def _words(values: Sequence[float]) -> str:
+    return " ".join(f"{v:g}" for v in values)
+
+
+def _option(name: str) -> str:
+    return f"--{name.replace('_', '-')}"
 
 
 def argument_parser() -> argparse.ArgumentParser:
@@ -40,15 +54,20 @@ def argument_parser() -> argparse.ArgumentParser:
     sets.add_argument("--config", nargs="+", default=[], help="scenario files, one set each")
     sets.add_argument("--random", type=int, metavar="N", help="N random scenes per robot "
                       "count, one run each (seed = the scene's)")
-    sets.add_argument("--robots", type=int, nargs="+", default=[4, 6, 8],
-                      help="robot counts of the random scenes (default 4 6 8)")
-    sets.add_argument("--obstacles", type=int, nargs=2, default=[6, 12], metavar=("LOW", "HIGH"),
-                      help="obstacle count range of the random scenes (default 6 12)")
-    sets.add_argument("--obstacle-radius", type=float, nargs=2, default=[0.5, 1.0],
-                      metavar=("LOW", "HIGH"), help="obstacle radius range (default 0.5 1)")
-    sets.add_argument("--size", type=float, default=20.0,
-                      help="side of the random scenes' square workspace (default 20)")
-    sets.add_argument("--prey-count", type=int, default=1, help="prey per random scene")
+    sets.add_argument("--robots", type=int, nargs="+",
+                      help="with --random: robot counts of the random scenes (default "
+                      f"{_words(RANDOM_DEFAULTS['robots'])})")
+    sets.add_argument("--obstacles", type=int, nargs=2, metavar=("LOW", "HIGH"),
+                      help="with --random: obstacle count range of the random scenes "
+                      f"(default {_words(RANDOM_DEFAULTS['obstacles'])})")
+    sets.add_argument("--obstacle-radius", type=float, nargs=2, metavar=("LOW", "HIGH"),
+                      help="with --random: obstacle radius range (default "
+                      f"{_words(RANDOM_DEFAULTS['obstacle_radius'])})")
+    sets.add_argument("--size", type=float,
+                      help="with --random: side of the random scenes' square workspace "
+                      f"(default {RANDOM_DEFAULTS['size']:g})")
+    sets.add_argument("--prey-count", type=int, help="with --random: prey per random scene "
+                      f"(default {RANDOM_DEFAULTS['prey_count']})")
     sets.add_argument("--seeds", type=int,
                       help="seeds per scenario file (default 100; refused with --random alone); "
                       "with --preset, the seeds (or random scenes) of every set of the "
@@ -113,7 +132,8 @@ def specs_from_args(args: argparse.Namespace) -> list[SetSpec]:
     if args.sets and not args.preset:
         raise ConfigError("--sets", "given without --preset", "--preset NAME --sets SET ...")
     if args.preset:
-        given = [f"--{o.replace('_', '-')}" for o in (*SET_OPTIONS, *sensing_overrides(args))
+        given = [_option(o) for o in (*SET_OPTIONS, *RANDOM_DEFAULTS,
+                                       *sensing_overrides(args))
                  if getattr(args, o) is not None and getattr(args, o) != []]
         specs = PRESETS[args.preset].sets()
         fixed = all(spec.strategies for spec in specs)  # no --strategies to choose from
@@ -146,22 +166,13 @@ def specs_from_args(args: argparse.Namespace) -> list[SetSpec]:
         return specs
     seeds = 100 if args.seeds is None else args.seeds
     first_seed = 0 if args.first_seed is None else args.first_seed
-    checks = [("--seeds", seeds, 1), ("--prey-count", args.prey_count, 1),
-              ("--first-seed", first_seed, 0),
-              *(("--robots", n, 3 * args.prey_count) for n in args.robots)]
+    scenes = _random_scenes(args)
+    checks = [("--seeds", seeds, 1), ("--first-seed", first_seed, 0)]
     if args.random is not None:
         checks.append(("--random", args.random, 1))
     for option, value, low in checks:
         if value < low:
             raise ConfigError(option, f"{value} is too small", f"an integer >= {low}")
-    if not 0 <= args.obstacles[0] <= args.obstacles[1]:
-        raise ConfigError("--obstacles", f"{args.obstacles} is not a range",
-                          "0 <= LOW <= HIGH")
-    if not (math.isfinite(args.size) and args.size > 0):
-        raise ConfigError("--size", f"{args.size} is not a side", "a finite number > 0")
-    if not 0 < args.obstacle_radius[0] <= args.obstacle_radius[1]:
-        raise ConfigError("--obstacle-radius", f"{args.obstacle_radius} is not a range",
-                          "0 < LOW <= HIGH")
     if args.seeds is not None and args.random and not args.config:
         raise ConfigError("--seeds", "given with --random alone: a random scene runs once, "
                           "with the scene's seed", "--random N for N scenes per robot "
@@ -174,11 +185,12 @@ def specs_from_args(args: argparse.Namespace) -> list[SetSpec]:
               "sensing": tuple(sensing_overrides(args).items()), "engine": args.engine}
     specs = [SetSpec(Path(c).stem, c, seeds=seeds, **common) for c in args.config]
     if args.random:
-        suffix = f"-{args.prey_count}prey" if args.prey_count > 1 else ""
+        prey_count = scenes["prey_count"]
+        suffix = f"-{prey_count}prey" if prey_count > 1 else ""
         specs += [SetSpec(f"random-{n}{suffix}", robots=n, seeds=args.random,
-                          obstacles=tuple(args.obstacles), size=args.size,
-                          obstacle_radius=tuple(args.obstacle_radius),
-                          prey_count=args.prey_count, **common) for n in args.robots]
+                          obstacles=tuple(scenes["obstacles"]), size=scenes["size"],
+                          obstacle_radius=tuple(scenes["obstacle_radius"]),
+                          prey_count=prey_count, **common) for n in scenes["robots"]]
     if not specs:
         specs = [SetSpec("paper", str(default_scenario_path()), seeds=seeds, **common)]
     if args.prey_speed_ratio:
@@ -188,6 +200,40 @@ def specs_from_args(args: argparse.Namespace) -> list[SetSpec]:
         raise ConfigError("--config", "two sets have the same name (file stem)",
                           "scenario files with different names")
     return specs
+
+
+def _random_scenes(args: argparse.Namespace) -> dict[str, Any]:
+    """The random scenes' options: those given (only with ``--random``), else the defaults."""
+    given = [name for name in RANDOM_DEFAULTS if getattr(args, name) is not None]
+    if given and not args.random:
+        raise ConfigError(_option(given[0]), "given without --random: it shapes the random "
+                          "scenes", f"--random N {_option(given[0])} ...")
+    scenes = {name: RANDOM_DEFAULTS[name] if getattr(args, name) is None
+              else getattr(args, name) for name in RANDOM_DEFAULTS}
+    prey_count = scenes["prey_count"]
+    if prey_count < 1:
+        raise ConfigError("--prey-count", f"{prey_count} is too small", "an integer >= 1")
+    fewest = 3 * prey_count  # capture.min_hunters for each prey
+    for n in scenes["robots"]:
+        if n < fewest and args.robots is None:
+            raise ConfigError("--prey-count", f"{prey_count} prey need at least {fewest} "
+                              f"robots a scene, and the default --robots "
+                              f"{_words(RANDOM_DEFAULTS['robots'])} has {n}",
+                              f"--robots N ... with every N >= {fewest}")
+        if n < fewest:
+            raise ConfigError("--robots", f"{n} is too small", f"an integer >= {fewest}"
+                              + (f" ({prey_count} prey)" if prey_count > 1 else ""))
+    low, high = scenes["obstacles"]
+    if not 0 <= low <= high:
+        raise ConfigError("--obstacles", f"{scenes['obstacles']} is not a range",
+                          "0 <= LOW <= HIGH")
+    if not (math.isfinite(scenes["size"]) and scenes["size"] > 0):
+        raise ConfigError("--size", f"{scenes['size']} is not a side", "a finite number > 0")
+    low, high = scenes["obstacle_radius"]
+    if not 0 < low <= high:
+        raise ConfigError("--obstacle-radius", f"{scenes['obstacle_radius']} is not a range",
+                          "0 < LOW <= HIGH")
+    return scenes
 
 
 def check_out(path: Path) -> None:
