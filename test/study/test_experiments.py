@@ -273,7 +273,8 @@ def test_a_parent_killed_outright_leaves_no_worker_behind(tmp_path):
     (["--prey", "evasive", "--prey-speed-ratio", "-1"], "--prey-speed-ratio: -1.0 is out"),
     (["--max-iterations", "0"], "--max-iterations: 0 is out of range"),
     (["--preset", "results", "--seeds", "3", "--config", "x.yaml"], "--preset: it sets"),
-    (["--config", "/nonexistent.yaml"], "cannot be read"),
+    (["--config", "/nonexistent.yaml"], "--config /nonexistent.yaml: cannot be read (No such "
+     "file or directory); allowed: a readable YAML file"),
     (["--obstacles", "5", "2", "--random", "1"], "--obstacles"),
     (["--jobs", "0"], "--jobs: 0 is too small"),
     (["--random", "3", "--seeds", "50"], "--seeds: given with --random alone"),
@@ -291,7 +292,8 @@ def test_a_parent_killed_outright_leaves_no_worker_behind(tmp_path):
      "not a set of the preset open (did you mean open-inside-gap-1-4?); allowed: "),
     (["--preset", "open", "--max-iterations", "9"], "allowed: --preset with only --sets, "
      "--seeds, --first-seed, --out, --jobs, --cluster, --doc"),
-    (["--preset", "results", "--max-iterations", "9"], "--first-seed, --out, --strategies, "),
+    (["--preset", "results", "--max-iterations", "9"], "allowed: --preset with only --sets, "
+     "--seeds, --first-seed, --out, --strategies, "),
     (["--bogus"], "unrecognized arguments"),
 ])
 def test_bad_input_exits_2_with_a_message(tmp_path, capsys, argv, words):
@@ -300,6 +302,8 @@ def test_bad_input_exits_2_with_a_message(tmp_path, capsys, argv, words):
     assert info.value.code == 2
     err = capsys.readouterr().err
     assert words in err and "Traceback" not in err
+    if words.startswith("--"):  # the option comes first in the line
+        assert f"wolfhunt-experiments: error: {words}" in err
     assert not (tmp_path / "out").exists()
 
 

@@ -85,6 +85,8 @@ def test_bad_sweeps_exit_2_with_one_line(tmp_path, capsys, argv, words):
     assert experiments.main([*argv, "--out", str(tmp_path / "out")]) == 2
     err = capsys.readouterr().err
     assert words in err and "Traceback" not in err
+    if words.startswith("--"):  # the option comes first in the line
+        assert f"wolfhunt-experiments: error: {words}" in err
     assert len(err.strip().splitlines()) == 1
     assert not (tmp_path / "out").exists()
 

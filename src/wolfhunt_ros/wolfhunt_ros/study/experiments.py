@@ -254,16 +254,18 @@ def summarize_experiment(specs: Sequence[SetSpec], strategies: Sequence[str],
 def _runs_of(spec: SetSpec) -> list[tuple[str, Scenario, int, Point]]:
     """The set's runs, its errors named by the option behind them.
 
-    An error in its scenario file names the file; a random scene that cannot be drawn
-    (obstacles that do not fit) names ``--size``.
+    An error in its scenario file names the file (once: a file that cannot be read names
+    itself); an option's error (``--sweep``) is the option's; a random scene that cannot
+    be drawn (obstacles that do not fit) names ``--size``.
     """
     try:
         return spec.runs()
     except ConfigError as exc:
-        if spec.config is None:
+        if spec.config is None or exc.field_path.startswith("--"):
             raise
-        raise ConfigError(f"--config {spec.config}: {exc.field_path}", exc.problem,
-                          exc.allowed) from None
+        where = str(spec.config)
+        field = "" if exc.field_path == where else f": {exc.field_path}"
+        raise ConfigError(f"--config {where}{field}", exc.problem, exc.allowed) from None
     except ValueError as exc:
         if spec.config is not None or spec.start is not None:
             raise
