@@ -143,6 +143,13 @@ def test_cli_outputs_it_cannot_write_exit_2_with_a_message(argv, words, tmp_path
     assert Path("/dev/full").is_char_device()  # written to, never replaced
 
 
+def test_cli_output_under_a_file_names_the_file(tmp_path, capsys):
+    (tmp_path / "afile").write_text("")
+    assert sim_cli.main(["--max-iterations", "2", "--trace", str(tmp_path / "afile" / "t")]) == 2
+    assert (f"--trace {tmp_path / 'afile' / 't'}: cannot be written ({tmp_path / 'afile'} is "
+            "a file, not a folder)") in capsys.readouterr().err
+
+
 def test_cli_max_iterations_override(tmp_path):
     summary = tmp_path / "s.json"
     assert sim_cli.main(["--max-iterations", "2", "--summary", str(summary)]) == 0

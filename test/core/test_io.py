@@ -7,7 +7,7 @@ import stat
 
 import pytest
 
-from wolfhunt_ros.core.io import JsonlStream, read_jsonl, write_json
+from wolfhunt_ros.core.io import JsonlStream, read_jsonl, unwritable_reason, write_json
 
 
 def test_a_stream_shows_every_line_so_far_and_takes_its_name_when_closed(tmp_path):
@@ -62,3 +62,16 @@ def test_a_line_that_is_not_json_is_named_by_its_line_in_the_file(tmp_path):
     path.write_text('{"iteration": 0}\n\n{"iteration": 1}\n{"iteration": 2, "tar\n')
     with pytest.raises(ValueError, match=r"^line 4, column 22: Invalid control character at"):
         read_jsonl(path)
+
+
+def test_an_unwritable_path_is_explained_by_the_file_on_its_way(tmp_path):
+    (tmp_path / "afile").write_text("")
+    with pytest.raises(OSError) as info:
+        write_json(tmp_path / "afile" / "deeper" / "x.json", {})
+    assert unwritable_reason(tmp_path / "afile" / "deeper" / "x.json", info.value) == \
+        f"{tmp_path / 'afile'} is a file, not a folder"
+    # a folder asked for that is a file; else the OS's reason
+    assert unwritable_reason(tmp_path / "afile", info.value, folder=True) == \
+        f"{tmp_path / 'afile'} is a file, not a folder"
+    denied = PermissionError(13, "Permission denied")
+    assert unwritable_reason(tmp_path / "x.json", denied) == "Permission denied"

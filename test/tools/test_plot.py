@@ -192,7 +192,11 @@ def test_an_unwritable_output_folder_is_refused(tmp_path, capsys, hunt_trace):
     shutil.copy(default_scenario_path(), tmp_path / "scenario.yaml")
     (tmp_path / "file").write_text("")
     assert plot.main([str(tmp_path), "-o", str(tmp_path / "file" / "plots")]) == 2
-    assert "--out" in capsys.readouterr().err
+    assert capsys.readouterr().err == (
+        f"wolfhunt-plot: error: --out: {tmp_path / 'file' / 'plots'} cannot be written "
+        f"({tmp_path / 'file'} is a file, not a folder); allowed: a writable folder\n")
+    assert plot.main([str(tmp_path), "-o", str(tmp_path / "file")]) == 2
+    assert f"({tmp_path / 'file'} is a file, not a folder)" in capsys.readouterr().err
 
 
 def test_diff_drive_robots_are_drawn_as_arrows_along_their_headings(tmp_path, paper):

@@ -40,6 +40,21 @@ def _partial_of(path: Path) -> Path:
     return path.with_name(path.name + ".partial")
 
 
+def unwritable_reason(path: str | Path, exc: OSError, folder: bool = False) -> str:
+    """Why ``path`` (a file, or with ``folder`` a folder) could not be written, for an error.
+
+    A file on the way that should be a folder (``README.md/x``: the OS says "File exists"
+    or "Not a directory") is named; else the OS's reason.
+    """
+    path = Path(path).absolute()
+    for ancestor in ([path] if folder else []) + list(path.parents):  # the nearest first
+        if ancestor.exists():
+            if not ancestor.is_dir():
+                return f"{ancestor} is a file, not a folder"
+            break
+    return exc.strerror or str(exc)
+
+
 def _atomic_write(path: Path, chunks: Iterable[str | bytes]) -> None:
     partial = _partial_of(path)
     with partial.open("wb") as stream:

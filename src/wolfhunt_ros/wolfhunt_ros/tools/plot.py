@@ -44,6 +44,7 @@ from matplotlib.patches import Circle, Rectangle  # noqa: E402
 from matplotlib.quiver import Quiver  # noqa: E402
 
 from ..core.config import ConfigError  # noqa: E402
+from ..core.io import unwritable_reason  # noqa: E402
 from ..core.prey import prey_name  # noqa: E402
 from ..core.scenario import Scenario  # noqa: E402
 from .bagfile import BagError, NotABagError  # noqa: E402
@@ -331,7 +332,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             limit = None if args.config else scenario.max_iterations
             written = render_all(hunt, scenario, out, seed, gif=not args.no_gif, limit=limit)
         except OSError as exc:
-            raise ConfigError("--out", f"{out} cannot be written ({exc.strerror})",
+            raise ConfigError("--out", f"{out} cannot be written "
+                              f"({unwritable_reason(out, exc, folder=True)})",
                               "a writable folder") from None
     except (ConfigError, NotABagError) as exc:
         print(f"wolfhunt-plot: error: {exc}", file=sys.stderr)

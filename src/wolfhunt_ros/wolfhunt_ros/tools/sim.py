@@ -20,7 +20,7 @@ from ..cli import (
 )
 from ..core.config import ConfigError, load_with_overrides
 from ..core.engine import run
-from ..core.io import write_json, write_jsonl
+from ..core.io import unwritable_reason, write_json, write_jsonl
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -73,7 +73,7 @@ def main(argv: Sequence[str] | None = None) -> int:
                 write(path, data)
             except OSError as exc:
                 print(f"wolfhunt-sim: error: {option} {path}: cannot be written "
-                      f"({exc.strerror})", file=sys.stderr)
+                      f"({unwritable_reason(path, exc)})", file=sys.stderr)
                 return EXIT_BAD_INPUT
     print(result_line(result.summary))
     return 0

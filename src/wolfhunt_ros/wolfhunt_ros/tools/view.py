@@ -34,7 +34,7 @@ from rclpy.utilities import remove_ros_args
 
 from ..cli import period
 from ..core.config import ConfigError, default_scenario_path, load_scenario
-from ..core.io import write_json
+from ..core.io import unwritable_reason, write_json
 from ..graph.support import run_node
 from .bagfile import ensure_type, make_typestore
 from .raw_topics import RawTopicsNode
@@ -124,8 +124,8 @@ def write_layout(out: str, config: str | None) -> int:
         print(f"wolfhunt-view: error: {exc}", file=sys.stderr)
         return 2
     except OSError as exc:
-        print(f"wolfhunt-view: error: --layout: {out} cannot be written ({exc.strerror})",
-              file=sys.stderr)
+        print(f"wolfhunt-view: error: --layout: {out} cannot be written "
+              f"({unwritable_reason(out, exc)})", file=sys.stderr)
         return 2
     print(f"wolfhunt-view: layout of {len(scenario.robots)} robots and "
           f"{len(scenario.target.starts)} prey in {out}")
