@@ -8,6 +8,8 @@ import pytest
 import yaml
 
 from wolfhunt_ros.core.config import (
+    REQUIRED_KEYS,
+    TOP_LEVEL_KEYS,
     ConfigError,
     default_scenario_path,
     load_scenario,
@@ -172,9 +174,23 @@ def test_unreadable_and_malformed_files(tmp_path):
         with pytest.raises(ConfigError, match="is empty") as info:
             load_scenario(bad)
         assert info.value.field_path == str(bad)
+        assert info.value.allowed.startswith("a YAML mapping with the keys workspace, "
+                                             "obstacles, target, robots, and any of seed, ")
     bad.write_bytes(b"\x89PNG\r\n\x1a\n\x00")  # a binary file passed by mistake
     with pytest.raises(ConfigError, match=r"is not UTF-8 text \(byte 0 is 0x89\)"):
         load_scenario(bad)
+
+
+def test_the_keys_an_empty_file_is_told_to_have_are_those_the_loader_needs(paper_dict):
+    # Of the paper file's top-level keys, the required ones alone are missed.
+    assert set(REQUIRED_KEYS) <= set(TOP_LEVEL_KEYS) & set(paper_dict)
+    for key in set(TOP_LEVEL_KEYS) & set(paper_dict):
+        without = {k: v for k, v in paper_dict.items() if k != key}
+        if key in REQUIRED_KEYS:
+            with pytest.raises(ConfigError, match=f"^{key}: missing"):
+                scenario_from_dict(without)
+        else:
+            scenario_from_dict(without)
 
 
 @pytest.mark.parametrize(("text", "field", "lines"), [

@@ -51,6 +51,7 @@ from .yamldoc import load_yaml
 
 TOP_LEVEL_KEYS = ("workspace", "target", "robots", "obstacles", "seed", "max_iterations",
                   "strategy")
+REQUIRED_KEYS = ("workspace", "obstacles", "target", "robots")
 NAME_ALLOWED = "a non-empty ROS name: a letter, then letters, digits or '_'"
 
 
@@ -452,12 +453,13 @@ def load_scenario(path: str | Path) -> Scenario:
 def scenario_from_text(text: str, source: str) -> Scenario:
     """Parse and validate a scenario's YAML ``text`` (from ``source``, named in errors)."""
     data = load_yaml(text, source)
+    allowed = (f"a YAML mapping with the keys {', '.join(REQUIRED_KEYS)}, and any of "
+               + ", ".join(k for k in (*TOP_LEVEL_KEYS, *PARAM_SECTIONS)
+                           if k not in REQUIRED_KEYS))
     if data is None:
-        raise ConfigError(source, "is empty", "a YAML mapping with keys "
-                          + ", ".join(TOP_LEVEL_KEYS))
+        raise ConfigError(source, "is empty", allowed)
     if not isinstance(data, Mapping):
-        raise ConfigError(source, f"expected a mapping, got {data!r}",
-                          "a YAML mapping with keys " + ", ".join(TOP_LEVEL_KEYS))
+        raise ConfigError(source, f"expected a mapping, got {data!r}", allowed)
     return scenario_from_dict(data)
 
 
