@@ -172,6 +172,30 @@ def test_a_killed_recorder_leaves_a_bag_reported_as_incomplete(ros_context, ros_
     assert "incomplete" in plot.stderr and "Traceback" not in plot.stderr
 
 
+def test_a_recorder_ready_before_its_topics_appear_says_how_many_it_waits_for(
+        ros_context, ros_node, ros_executor, tmp_path):
+    bag = tmp_path / "bag"
+    env = {**os.environ, "ROS_DOMAIN_ID": str(ros_context.get_domain_id())}
+    recorder = subprocess.Popen(recorder_command(bag, "/nobody/pose", "/nobody/cmd_vel"),
+                                env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                                text=True)
+    try:
+        node = ros_node("ready_listener")
+        ready: list[str] = []
+        node.create_subscription(String, RECORDER_READY.name, lambda m: ready.append(m.data),
+                                 LATCHED_QOS)
+        ros_executor.add_node(node)
+        assert spin_until(ros_executor, lambda: str(bag) in ready or recorder.poll() is not None,
+                          WAIT_SEC), "the recorder never became ready"
+        recorder.send_signal(signal.SIGTERM)
+        output, _ = recorder.communicate(timeout=WAIT_SEC)
+    finally:
+        if recorder.poll() is None:
+            recorder.kill()
+    assert (f"ready: recording 0 topics of the 2 asked for (the others once they are "
+            f"published) to {bag}") in output, output
+
+
 def test_the_recorder_refuses_an_existing_output_folder(tmp_path):
     result = subprocess.run(recorder_command(tmp_path, "-a"), capture_output=True, text=True,
                             timeout=WAIT_SEC)

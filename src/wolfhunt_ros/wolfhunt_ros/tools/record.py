@@ -106,8 +106,11 @@ class RecorderNode(RawTopicsNode):
         if not self.ready and self._all_matched():
             self.ready = True
             self.ready_pub.publish(String(data=str(self.bag.path)))
-            self.get_logger().info(f"ready: recording {len(self.subscriptions_by_topic)} "
-                                   f"topics to {self.bag.path}")
+            opened = len(self.subscriptions_by_topic)
+            waiting = "" if self.wanted is None or opened == len(self.wanted) else (
+                f" of the {len(self.wanted)} asked for (the others once they are published)")
+            self.get_logger().info(f"ready: recording {opened} topics{waiting} to "
+                                   f"{self.bag.path}")
 
     def open_topic(self, topic: str, msgtype: str,
                    publishers: Sequence[TopicEndpointInfo]) -> str | None:
