@@ -84,12 +84,12 @@ def test_the_cli_reads_a_run_folder(tmp_path, paper, hunt_trace):
 def test_the_summary_title_names_the_run_s_seed_only_when_it_is_known(paper):
     hunt = plot_input.Hunt.from_trace([line(0, (13.0, 4.0), (10.0, 0.0)),
                                  line(1, (10.0, 1.5), (10.0, 0.0))], paper)
-    assert plot.summary_title(hunt, 3) == "1 robots, seed 3: not captured after 1 iterations"
-    assert plot.summary_title(hunt, None) == "1 robots: not captured after 1 iterations"
+    assert plot.summary_title(hunt, 3) == "1 robot, seed 3: not captured after 1 iteration"
+    assert plot.summary_title(hunt, None) == "1 robot: not captured after 1 iteration"
     # Its limit known, a hunt that ended before it was stopped (run_demo.sh --timeout).
-    assert plot.summary_title(hunt, 3, 200) == ("1 robots, seed 3: stopped after 1 "
-                                                "iterations, not captured (limit 200)")
-    assert plot.summary_title(hunt, 3, 1) == "1 robots, seed 3: not captured after 1 iterations"
+    assert plot.summary_title(hunt, 3, 200) == ("1 robot, seed 3: stopped after 1 "
+                                                "iteration, not captured (limit 200)")
+    assert plot.summary_title(hunt, 3, 1) == "1 robot, seed 3: not captured after 1 iteration"
 
 
 def test_the_seed_is_the_run_s_not_the_config_s(tmp_path, paper):

@@ -109,7 +109,7 @@ def _number(value: object) -> str:
 def _capture(captured: bool, iteration: int | None, position: object,
              iterations: int) -> str:
     if not captured:
-        return f"not captured after {iterations} iterations"
+        return f"not captured after {counted(iterations, 'iteration')}"
     assert isinstance(position, list | tuple)
     return f"captured at iteration {iteration} at ({position[0]:.4f}, {position[1]:.4f})"
 

@@ -43,6 +43,7 @@ from matplotlib.lines import Line2D  # noqa: E402
 from matplotlib.patches import Circle, Rectangle  # noqa: E402
 from matplotlib.quiver import Quiver  # noqa: E402
 
+from ..cli import counted  # noqa: E402
 from ..core.config import ConfigError  # noqa: E402
 from ..core.io import unwritable_reason  # noqa: E402
 from ..core.prey import prey_name  # noqa: E402
@@ -207,16 +208,16 @@ def summary_title(hunt: Hunt, seed: int | None, limit: int | None = None) -> str
     """
     last = hunt.iterations[-1]
     outcome = (f"captured at iteration {last}" if hunt.captured
-               else f"stopped after {last} iterations, not captured (limit {limit})"
+               else f"stopped after {counted(last, 'iteration')}, not captured (limit {limit})"
                if limit is not None and last < limit
-               else f"not captured after {last} iterations")
+               else f"not captured after {counted(last, 'iteration')}")
     prey = ""
     if len(hunt.caught) > 1:
         prey = f", {len(hunt.caught)} prey"
         outcome += " (prey caught at iterations " + ", ".join(
             "-" if c is None else str(c) for c in hunt.caught) + ")"
     run = "" if seed is None else f", seed {seed}"
-    return f"{len(hunt.names)} robots{prey}{run}: {outcome}"
+    return f"{counted(len(hunt.names), 'robot')}{prey}{run}: {outcome}"
 
 
 def summary_figure(hunt: Hunt, scenario: Scenario, path: Path, seed: int | None,
