@@ -91,12 +91,26 @@ def test_an_inactive_robot_rejoins_with_a_decision_and_answers_from_the_next_ste
     # a request that comes after the world moved on (nobody waits for an inactive robot)
     assert p.on_decision("c", 1, HOLD)
     assert p.begin(12, 1, decision=False) == ("b", "c")
-    # a decision of an older iteration is no sign of life
+    # a decision of an older iteration, not after the one it fell silent in (0), is no
+    # sign of life
     clock.now += 2.0
     p.poll()
     p.begin(30, 3, decision=True)
-    assert not p.on_decision("a", 1, HOLD)
+    assert not p.on_decision("a", 0, HOLD)
     assert p.on_decision("a", 2, HOLD)
+
+
+def test_a_hunter_far_behind_rejoins_with_a_decision_made_after_it_fell_silent(clock):
+    # A restarted hunter that works through a backlog of steps answers iterations the
+    # world left long ago: one after the iteration it fell silent in is a sign of life.
+    p = pacer(clock, hunter_timeout=1.0)
+    p.begin(30, 3, decision=True)
+    clock.now += 2.0
+    assert set(p.poll().silenced) == set(NAMES)  # silent in iteration 3
+    p.begin(90, 9, decision=True)
+    assert not p.on_decision("a", 3, HOLD)  # it may have sent it before it fell silent
+    assert p.on_decision("b", 4, HOLD)
+    assert p.begin(91, 9, decision=False) == ("b",)
 
 
 def test_an_incomplete_step_is_resent_every_resend_period(clock):

@@ -114,6 +114,7 @@ class LockstepPacer:
         self.rejoined: list[str] = []  # robots active again from the step just opened
         self._clock = clock
         self._rejoining: list[str] = []
+        self._silenced_in = dict.fromkeys(self.names, -1)  # the iteration it fell silent in
         self._opened_at = self._sent_at = clock()
 
     def begin(self, step: int, iteration: int, decision: bool) -> tuple[str, ...]:
@@ -142,14 +143,16 @@ class LockstepPacer:
         """Take ``name``'s decision (and its prey) for ``iteration``; tell whether it counts.
 
         It counts as an expected robot's answer on a decision step of that iteration. From
-        an inactive robot, a decision of this iteration or the one before is its request to
-        rejoin, whenever it comes (a hunter that is not waited for may answer after the
-        world has moved on): it is expected from the next step on.
+        an inactive robot, a decision of this iteration or the one before, or of any
+        iteration after the one it was marked inactive in (only a hunter alive since can
+        have seen it), is its request to rejoin, whenever it comes: a hunter that is not
+        waited for may answer after the world has moved on, by more than an iteration when
+        it works through a backlog of steps. It is expected from the next step on.
         """
         if name not in self.active:
             return False
         if not self.active[name]:
-            if iteration < self.iteration - 1:
+            if iteration < self.iteration - 1 and iteration <= self._silenced_in[name]:
                 return False  # stale: no sign of life
             if name not in self._rejoining:
                 self._rejoining.append(name)
@@ -175,6 +178,7 @@ class LockstepPacer:
                          and now - self._opened_at > self.hunter_timeout)
         for name in silenced:
             self.active[name] = False
+            self._silenced_in[name] = self.iteration
         resend = not self.complete() and now - self._sent_at > self.resend_period
         if resend:
             self._sent_at = now
