@@ -306,7 +306,8 @@ def test_demo_refuses_a_run_folder_it_cannot_make_in_one_line(tmp_path, capsys):
     (tmp_path / "afile").write_text("")
     assert launcher.main(["--out", str(tmp_path / "afile" / "run")]) == 2
     assert capsys.readouterr().err == (f"run_demo: error: --out: {tmp_path / 'afile' / 'run'} "
-                                       "cannot be created (Not a directory); allowed: a "
+                                       f"cannot be created ({tmp_path / 'afile'} is a "
+                                       "file, not a folder); allowed: a "
                                        "writable folder\n")
 
 

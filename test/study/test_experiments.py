@@ -6,6 +6,7 @@ import dataclasses
 import json
 import math
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -264,6 +265,7 @@ def test_a_parent_killed_outright_leaves_no_worker_behind(tmp_path):
     (["--random", "2", "--robots", "5", "--prey-count", "2"], "--robots: 5 is too small"),
     (["--random", "2", "--prey-count", "2"], "--prey-count: 2 prey need at least 6 robots a "
      "scene, and the default --robots 4 6 8 has 4; allowed: --robots N ... with every N >= 6"),
+    (["--random", "0", "--robots", "4"], "--random: 0 is too small; allowed: an integer >= 1"),
     (["--seeds", "2", "--obstacles", "6", "12"], "--obstacles: given without --random: it "
      "shapes the random scenes; allowed: --random N --obstacles ..."),
     (["--config", "x.yaml", "--prey-count", "2"], "--prey-count: given without --random"),
@@ -307,6 +309,19 @@ def test_bad_input_exits_2_with_a_message(tmp_path, capsys, argv, words):
     assert not (tmp_path / "out").exists()
 
 
+def test_an_option_refused_on_a_set_s_file_names_the_file(tmp_path, capsys):
+    holonomic = tmp_path / "holo.yaml"
+    shutil.copy(default_scenario_path(), holonomic)
+    assert experiments.main(["--config", str(holonomic), "--yaw-noise", "0.1", "--out",
+                             str(tmp_path / "out")]) == 2
+    assert capsys.readouterr().err.startswith(
+        f"wolfhunt-experiments: error: --config {holonomic}: --yaw-noise: 0.1 is a heading's "
+        "noise")
+    # the file named as it is read: ./x.yaml is x.yaml
+    assert experiments.main(["--config", "./nowhere.yaml", "--out", str(tmp_path / "out")]) == 2
+    assert "error: --config nowhere.yaml: cannot be read" in capsys.readouterr().err
+
+
 @pytest.mark.parametrize("where", ["out", "doc"])
 def test_an_output_folder_that_cannot_be_made_is_refused_before_any_run(tmp_path, capsys,
                                                                          monkeypatch, where):
@@ -314,11 +329,13 @@ def test_an_output_folder_that_cannot_be_made_is_refused_before_any_run(tmp_path
     (tmp_path / "afile").write_text("")
     out, doc = tmp_path / "out", tmp_path / "doc.md"
     if where == "out":
-        out = tmp_path / "afile" / "out"
+        out = tmp_path / "afile" / "deeper" / "out"
     else:
         doc = tmp_path / "afile" / "doc.md"
     assert experiments.main([*SMALL, "--out", str(out), "--doc", str(doc)]) == 2
-    assert (f"--{where}: {tmp_path / 'afile'}" in capsys.readouterr().err)
+    err = capsys.readouterr().err
+    assert f"--{where}: {tmp_path / 'afile'}" in err
+    assert f"{tmp_path / 'afile'} is a file, not a folder" in err
 
 
 def test_an_error_in_one_of_several_scenario_files_names_that_file(tmp_path, capsys):

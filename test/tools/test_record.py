@@ -203,6 +203,15 @@ def test_the_recorder_refuses_an_existing_output_folder(tmp_path):
     assert "exists already" in result.stderr and "Traceback" not in result.stderr
 
 
+def test_the_recorder_refuses_an_output_folder_under_a_file(tmp_path):
+    (tmp_path / "afile").write_text("")
+    result = subprocess.run(recorder_command(tmp_path / "afile" / "bag", "-a"),
+                            capture_output=True, text=True, timeout=WAIT_SEC)
+    assert result.returncode == 2
+    assert result.stderr == (f"wolfhunt-record: error: output {tmp_path / 'afile' / 'bag'}: "
+                             f"{tmp_path / 'afile'} is a file, not a folder\n")
+
+
 @pytest.mark.parametrize("value", ["0", "-1", "nan", "inf", "soon"])
 def test_a_discovery_period_that_is_not_a_period_is_refused_before_any_bag(tmp_path, value):
     # inf reached rclpy's create_timer: an OverflowError traceback, and a half-made bag.

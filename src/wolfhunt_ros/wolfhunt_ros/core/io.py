@@ -46,10 +46,10 @@ def unwritable_reason(path: str | Path, exc: OSError, folder: bool = False) -> s
     A file on the way that should be a folder (``README.md/x``: the OS says "File exists"
     or "Not a directory") is named; else the OS's reason.
     """
-    path = Path(path).absolute()
+    path = Path(path)
     for ancestor in ([path] if folder else []) + list(path.parents):  # the nearest first
-        if ancestor.exists():
-            if not ancestor.is_dir():
+        if os.path.exists(ancestor):  # False, not an error, where it may not be looked at
+            if not os.path.isdir(ancestor):
                 return f"{ancestor} is a file, not a folder"
             break
     return exc.strerror or str(exc)

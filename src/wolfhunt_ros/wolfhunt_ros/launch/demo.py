@@ -57,7 +57,7 @@ from ..core.config import (
     load_with_overrides,
     scenario_to_dict,
 )
-from ..core.io import write_json
+from ..core.io import unwritable_reason, write_json
 from ..core.scenario import FOREIGN_POLICIES, GraphParams, Scenario
 from ..graph.topics import TARGET_CMD_VEL, brain_args, graph_topics, hunter_remap_args
 from ..graph.watch import FOREIGN_ABORT
@@ -335,7 +335,8 @@ def _settings(args: argparse.Namespace) -> tuple[Scenario, Path]:
     try:
         (out / "logs").mkdir(parents=True, exist_ok=True)
     except OSError as exc:
-        raise ConfigError("--out", f"{out} cannot be created ({exc.strerror})",
+        raise ConfigError("--out", f"{out} cannot be created "
+                          f"({unwritable_reason(out, exc, folder=True)})",
                           "a writable folder") from None
     return scenario, out
 

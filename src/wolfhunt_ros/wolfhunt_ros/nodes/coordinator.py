@@ -50,6 +50,7 @@ from rclpy.node import Node
 from wolfhunt_msgs.msg import HuntStatus, RoleArray, Step
 
 from ..core.coordinator import Coordinator
+from ..core.io import unwritable_reason
 from ..core.pacing import StepInbox, fresh
 from ..core.prey import prey_name
 from ..core.trust import EndClaims, capture_seen, fitness_tolerance
@@ -270,7 +271,7 @@ class CoordinatorNode(Node):
             os.replace(partial, self.params.end_path)
         except OSError as exc:
             self.get_logger().error(f"end_path: {self.params.end_path} cannot be written "
-                                    f"({exc.strerror})")
+                                    f"({unwritable_reason(self.params.end_path, exc)})")
             self.exit_code = 1
 
     def _assign(self, names: list[str], positions: Array, targets: Sequence[Point],

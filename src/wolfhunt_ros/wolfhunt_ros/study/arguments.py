@@ -17,23 +17,23 @@ from pathlib import Path
 from typing import Any
 
 from ..cli import PREY_MOTIONS, add_engine_option, add_sensing_options, sensing_overrides
-from ..core.config import ConfigError, default_scenario_path
+from ..core.config import ConfigError, default_scenario_path, option_name
+from ..core.io import unwritable_reason
 from ..core.strategy import STRATEGIES
 from .presets import PRESETS, SetSpec
 from .sweep import parse_sweep
 
-RANDOM_DEFAULTS: dict[str, Any] = {"robots": [4, 6, 8], "obstacles": [6, 12],
-                                   "obstacle_radius": [0.5, 1.0], "size": 20.0,
-                                   "prey_count": 1}
-"""The random scenes' options (``--robots`` ...) and their defaults; only with ``--random``."""
+_SPEC_DEFAULTS = {f.name: f.default for f in dataclasses.fields(SetSpec)}
+RANDOM_DEFAULTS: dict[str, Any] = {
+    "robots": [4, 6, 8],
+    **{name: _SPEC_DEFAULTS[name] for name in ("obstacles", "obstacle_radius", "size",
+                                               "prey_count")}}
+"""The random scenes' options (``--robots`` ...) and their defaults (a set's, but for the
+robot counts: one set each); only with ``--random``."""
 
 
 def _words(values: Sequence[float]) -> str:
     return " ".join(f"{v:g}" for v in values)
-
-
-def _option(name: str) -> str:
-    return f"--{name.replace('_', '-')}"
 
 
 def argument_parser() -> argparse.ArgumentParser:
@@ -132,7 +132,7 @@ def specs_from_args(args: argparse.Namespace) -> list[SetSpec]:
     if args.sets and not args.preset:
         raise ConfigError("--sets", "given without --preset", "--preset NAME --sets SET ...")
     if args.preset:
-        given = [_option(o) for o in (*SET_OPTIONS, *RANDOM_DEFAULTS,
+        given = [option_name(o) for o in (*SET_OPTIONS, *RANDOM_DEFAULTS,
                                        *sensing_overrides(args))
                  if getattr(args, o) is not None and getattr(args, o) != []]
         specs = PRESETS[args.preset].sets()
@@ -166,13 +166,13 @@ def specs_from_args(args: argparse.Namespace) -> list[SetSpec]:
         return specs
     seeds = 100 if args.seeds is None else args.seeds
     first_seed = 0 if args.first_seed is None else args.first_seed
-    scenes = _random_scenes(args)
     checks = [("--seeds", seeds, 1), ("--first-seed", first_seed, 0)]
     if args.random is not None:
         checks.append(("--random", args.random, 1))
     for option, value, low in checks:
         if value < low:
             raise ConfigError(option, f"{value} is too small", f"an integer >= {low}")
+    scenes = _random_scenes(args)
     if args.seeds is not None and args.random and not args.config:
         raise ConfigError("--seeds", "given with --random alone: a random scene runs once, "
                           "with the scene's seed", "--random N for N scenes per robot "
@@ -205,9 +205,9 @@ def specs_from_args(args: argparse.Namespace) -> list[SetSpec]:
 def _random_scenes(args: argparse.Namespace) -> dict[str, Any]:
     """The random scenes' options: those given (only with ``--random``), else the defaults."""
     given = [name for name in RANDOM_DEFAULTS if getattr(args, name) is not None]
-    if given and not args.random:
-        raise ConfigError(_option(given[0]), "given without --random: it shapes the random "
-                          "scenes", f"--random N {_option(given[0])} ...")
+    if given and args.random is None:
+        raise ConfigError(option_name(given[0]), "given without --random: it shapes the "
+                          "random scenes", f"--random N {option_name(given[0])} ...")
     scenes = {name: RANDOM_DEFAULTS[name] if getattr(args, name) is None
               else getattr(args, name) for name in RANDOM_DEFAULTS}
     prey_count = scenes["prey_count"]
@@ -254,5 +254,6 @@ def make_folders(out: Path, doc: str | None) -> None:
         try:
             folder.mkdir(parents=True, exist_ok=True)
         except OSError as exc:
-            raise ConfigError(option, f"{folder} cannot be made ({exc.strerror})",
+            raise ConfigError(option, f"{folder} cannot be made "
+                              f"({unwritable_reason(folder, exc, folder=True)})",
                               "a folder that can be made and written") from exc

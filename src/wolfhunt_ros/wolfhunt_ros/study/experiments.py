@@ -47,7 +47,7 @@ from tqdm import tqdm
 from ..cli import (
     EXIT_BAD_INPUT,
 )
-from ..core.config import ConfigError
+from ..core.config import ConfigError, default_scenario_path
 from ..core.engine import run
 from ..core.geometry import flush
 from ..core.io import write_json
@@ -255,15 +255,17 @@ def _runs_of(spec: SetSpec) -> list[tuple[str, Scenario, int, Point]]:
     """The set's runs, its errors named by the option behind them.
 
     An error in its scenario file names the file (once: a file that cannot be read names
-    itself); an option's error (``--sweep``) is the option's; a random scene that cannot
+    itself), also an option's error (``--sweep``, ``--yaw-noise``) on it, but for the
+    paper's scenario that runs when no ``--config`` is given; a random scene that cannot
     be drawn (obstacles that do not fit) names ``--size``.
     """
     try:
         return spec.runs()
     except ConfigError as exc:
-        if spec.config is None or exc.field_path.startswith("--"):
+        if spec.config is None or (exc.field_path.startswith("--")
+                                   and Path(spec.config) == default_scenario_path()):
             raise
-        where = str(spec.config)
+        where = str(Path(spec.config))
         field = "" if exc.field_path == where else f": {exc.field_path}"
         raise ConfigError(f"--config {where}{field}", exc.problem, exc.allowed) from None
     except ValueError as exc:

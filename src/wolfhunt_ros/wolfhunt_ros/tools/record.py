@@ -45,6 +45,7 @@ from rosbags.interfaces import (
 from std_msgs.msg import String
 
 from ..cli import counted, period
+from ..core.io import unwritable_reason
 from ..graph.support import StopSignal, spin_while, topic_name_problem, topic_qos
 from ..graph.topics import RECORDER_READY
 from .bagfile import BagError, BagWriter
@@ -109,7 +110,7 @@ class RecorderNode(RawTopicsNode):
             opened = len(self.subscriptions_by_topic)
             waiting = "" if self.wanted is None or opened == len(self.wanted) else (
                 f" of the {len(self.wanted)} asked for (the others once they are published)")
-            self.get_logger().info(f"ready: recording {opened} topics{waiting} to "
+            self.get_logger().info(f"ready: recording {counted(opened, 'topic')}{waiting} to "
                                    f"{self.bag.path}")
 
     def open_topic(self, topic: str, msgtype: str,
@@ -192,7 +193,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         bag = BagWriter(output)
     except (BagError, OSError) as exc:
-        print(f"wolfhunt-record: error: output {output}: {exc}", file=sys.stderr)
+        why = unwritable_reason(output, exc, folder=True) if isinstance(exc, OSError) else exc
+        print(f"wolfhunt-record: error: output {output}: {why}", file=sys.stderr)
         return 2
     try:
         rclpy.init(args=all_args, signal_handler_options=SignalHandlerOptions.NO)
