@@ -267,7 +267,7 @@ def _play(args: argparse.Namespace, summary: BagSummary, all_args: list[str]) ->
     finally:
         node.destroy_node()
         rclpy.try_shutdown()
-    print(f"wolfhunt-bag: played {published} messages in {played:.3f} s"
+    print(f"wolfhunt-bag: played {counted(published, 'message')} in {played:.3f} s"
           + (" (stopped)" if stop.requested else ""), flush=True)
     return 0
 

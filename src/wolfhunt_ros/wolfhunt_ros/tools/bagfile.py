@@ -48,7 +48,7 @@ class NotABagError(BagError):
 
 
 class NoHuntError(NotABagError):
-    """A bag that holds no hunt of a wolfhunt world (no scenario, no step): bad input."""
+    """A bag that holds no hunt of a wolfhunt world (no scenario): bad input."""
 
 
 class BagIncompleteError(BagError):
@@ -205,18 +205,22 @@ def opened_bag(path: str | Path) -> Iterator[AnyReader]:
 
 def bag_messages(reader: AnyReader, topics: Iterable[str] | None = None
                  ) -> Iterator[BagMessage]:
-    """Every message of an open bag (of ``topics``, default all), in time order.
+    """Every message of an open bag (of ``topics``, default all), in time order."""
+    for connection, timestamp, raw in _messages(reader, topics):
+        yield BagMessage(connection.topic, connection.msgtype, timestamp,
+                         reader.deserialize(raw, connection.msgtype))
 
-    None when the bag has none of ``topics`` (``AnyReader.messages`` takes an empty list of
-    connections for all of them).
+
+def _messages(reader: AnyReader, topics: Iterable[str] | None) -> Iterator[Any]:
+    """The open bag's raw ``(connection, timestamp, data)`` of ``topics`` (default all).
+
+    No message when the bag has none of ``topics``: ``AnyReader.messages`` takes an empty
+    list of connections for all of them.
     """
     wanted = set(topics) if topics is not None else None
     connections = [c for c in reader.connections if wanted is None or c.topic in wanted]
-    if not connections:
-        return
-    for connection, timestamp, raw in reader.messages(connections=connections):
-        yield BagMessage(connection.topic, connection.msgtype, timestamp,
-                         reader.deserialize(raw, connection.msgtype))
+    if connections:
+        yield from reader.messages(connections=connections)
 
 
 def read_bag(path: str | Path, topics: Iterable[str] | None = None) -> Iterator[BagMessage]:
@@ -333,10 +337,7 @@ def raw_messages(path: str | Path, topics: Iterable[str] | None = None) -> Itera
                     if wanted is None or m.topic in wanted)
         return
     try:
-        connections = [c for c in reader.connections if wanted is None or c.topic in wanted]
-        # AnyReader.messages takes an empty list of connections for all of them.
-        for connection, timestamp, data in (reader.messages(connections=connections)
-                                            if connections else ()):
+        for connection, timestamp, data in _messages(reader, wanted):
             yield RawMessage(connection.topic, timestamp, bytes(data))
     except (ReaderError, AnyReaderError) as exc:
         raise BagError(f"{path} cannot be read: {exc}") from None

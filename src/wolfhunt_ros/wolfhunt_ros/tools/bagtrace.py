@@ -76,8 +76,9 @@ def bag_scenario(reader: AnyReader) -> Scenario:
     scenarios = [m.msg.data for m in bag_messages(reader, [SCENARIO.name])]
     if not scenarios:
         raise NoHuntError(f"{path} holds no scenario on {SCENARIO.name}: it is no recording "
-                          "of a wolfhunt world's hunt (the world publishes it; a --no-world "
-                          "run's world is another's)")
+                          "of a wolfhunt world's hunt (a --no-world run's world is another's); "
+                          "allowed: a bag recorded while the world ran (run_demo.sh's, "
+                          "wolfhunt-record -a)")
     try:
         return scenario_from_text(scenarios[0], f"{path}: {SCENARIO.name}")
     except ConfigError as exc:
