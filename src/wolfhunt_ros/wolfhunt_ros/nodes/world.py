@@ -66,7 +66,6 @@ from visualization_msgs.msg import MarkerArray
 
 from wolfhunt_msgs.msg import HunterDecision, HuntStatus, RoleArray, Step
 
-from ..cli import counted
 from ..core.config import scenario_to_dict
 from ..core.coordinator import reported_packs
 from ..core.drive import drive_of
@@ -464,7 +463,7 @@ class WorldNode(Node):
         self._publish_markers()
         world = self.hunt.world
         outcome = (f"captured at iteration {world.iteration}" if self._captured()
-                   else f"not captured after {counted(world.iteration, 'iteration')}")
+                   else f"not captured after {world.iteration} iterations")
         elapsed = time.monotonic() - self.started_at
         self.get_logger().info(
             f"hunt over: {outcome}; {world.iteration} iterations in {elapsed:.2f} s "
