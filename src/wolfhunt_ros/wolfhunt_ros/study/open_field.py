@@ -246,7 +246,8 @@ def write_page(path: Path, summary: dict[str, Any], rows: Rows, figures: Figures
         "runs captured within it, of all its runs (a run not captured broke it).",
         "- **Drives**: holonomic robots throughout; the `-diff` sets run `hull` alone with "
         "diff-drive robots, to measure what the drive costs against the proof.", "",
-        "## Targets", "", *targets(rows, period), "",
+        "## Targets", "", *(targets(rows, period) or [
+            "None of the targets' sets was run (`--sets` chose others)."]), "",
         f"The geometry (a ring of `n` hunters evenly around a prey `s` times as fast seals "
         f"it when `tan(π/n) <= 1/s`) asks for {sealing_robots(1.2)} hunters at ratio 1.2. "
         "It is a condition on one hunter closing a gap first, not on three within the "
