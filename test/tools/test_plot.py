@@ -9,6 +9,7 @@ import shutil
 import numpy as np
 import pytest
 import yaml
+from matplotlib.figure import Figure
 from PIL import Image
 
 from wolfhunt_ros.core.config import default_scenario_path, load_scenario, with_drive
@@ -257,3 +258,27 @@ def test_a_two_prey_hunt_is_drawn(tmp_path):
     assert "prey target" in labels and "prey target_2" in labels
     assert f"capture of target_2 (iteration {hunt.caught[1]})" in labels
     assert not [label for label in labels if "prey 0" in label or "prey 1" in label]
+
+
+def test_the_scene_panels_show_the_workspace_or_zoom_to_a_hunt_that_is_a_speck_in_it(paper,
+                                                                                  hunt_trace):
+    hunt = plot_input.Hunt.from_trace(hunt_trace, paper)
+    ws = paper.workspace
+    assert plot.view(hunt, paper) == (ws.x_min, ws.x_max, ws.y_min, ws.y_max)
+    # a robot from (13, 4) to (10, 1.5) and the prey at (10, 0) in a 200 x 200 field: the
+    # span is 4 (y 0 to 4), the margin the capture radius (2 > 0.15 x 4), so a square of
+    # half side 2 + 2 = 4 around the centre (11.5, 2)
+    field = dataclasses.replace(paper, workspace=dataclasses.replace(
+        ws, x_min=-100.0, x_max=100.0, y_min=-100.0, y_max=100.0), obstacles=())
+    speck = plot_input.Hunt.from_trace([line(0, (13.0, 4.0), (10.0, 0.0)),
+                                        line(1, (10.0, 1.5), (10.0, 0.0))], field)
+    assert plot.view(speck, field) == pytest.approx((7.5, 15.5, -2.0, 6.0))
+
+
+def test_a_scene_without_obstacles_says_so_in_its_obstacle_panel(paper):
+    field = dataclasses.replace(paper, obstacles=())
+    hunt = plot_input.Hunt.from_trace([line(0, (13.0, 4.0), (10.0, 0.0))], field)
+    ax = Figure().subplots()
+    plot.draw_distance_to_obstacles(ax, hunt, field)
+    assert [t.get_text() for t in ax.texts] == ["no obstacles in the scene"]
+    assert not ax.lines

@@ -56,6 +56,8 @@ FIGSIZE = (9.6, 7.2)
 DPI = 100
 #: The animation is drawn smaller (576 x 432 pixels): a frame takes a third of the time.
 GIF_DPI = 60
+#: The margin around a hunt that :func:`view` zooms to, as a fraction of its span.
+VIEW_MARGIN = 0.15
 #: As in the scene markers.
 ROLE_COLOURS = {"leader": "tab:red", "follower": "tab:blue", "antagonist": "tab:orange"}
 ROLE_ORDER = ("leader", "follower", "antagonist")
@@ -73,15 +75,42 @@ def _colours(names: Sequence[str]) -> dict[str, str]:
     return {n: cycle[i % len(cycle)] for i, n in enumerate(names)}
 
 
-def draw_scene(ax: Axes, scenario: Scenario) -> None:
-    """The workspace and its obstacles, to scale."""
+def view(hunt: Hunt, scenario: Scenario) -> tuple[float, float, float, float]:
+    """The part of the plane the scene panels show: ``(x_min, x_max, y_min, y_max)``.
+
+    The workspace, but where what the hunt covers (every path and the obstacles among
+    them, with a margin of :data:`VIEW_MARGIN` of its span and at least a capture radius)
+    spans less than half the workspace's side: then a square around it, within the
+    workspace (an open field's hunt is a speck in its field).
+    """
+    ws = scenario.workspace
+    points = np.concatenate([hunt.positions.reshape(-1, 2), hunt.targets.reshape(-1, 2)])
+    low, high = points.min(axis=0), points.max(axis=0)
+    for o in scenario.obstacles:
+        centre = np.asarray(o.center)
+        if np.all(centre >= low) and np.all(centre <= high):
+            low, high = np.minimum(low, centre - o.radius), np.maximum(high, centre + o.radius)
+    span = float(max(high - low))
+    side = min(ws.x_max - ws.x_min, ws.y_max - ws.y_min)
+    half = 0.5 * span + max(VIEW_MARGIN * span, scenario.capture.radius)
+    if span >= 0.5 * side or 2.0 * half >= side:
+        return (ws.x_min, ws.x_max, ws.y_min, ws.y_max)
+    centre = 0.5 * (low + high)
+    x = min(max(centre[0], ws.x_min + half), ws.x_max - half)
+    y = min(max(centre[1], ws.y_min + half), ws.y_max - half)
+    return (x - half, x + half, y - half, y + half)
+
+
+def draw_scene(ax: Axes, scenario: Scenario, hunt: Hunt) -> None:
+    """The workspace and its obstacles, to scale, in the hunt's :func:`view`."""
     ws = scenario.workspace
     ax.add_patch(Rectangle((ws.x_min, ws.y_min), ws.x_max - ws.x_min, ws.y_max - ws.y_min,
                            fill=False, edgecolor="0.3"))
     for o in scenario.obstacles:
         ax.add_patch(Circle(o.center, o.radius, facecolor="0.6", edgecolor="0.3"))
-    ax.set_xlim(ws.x_min, ws.x_max)
-    ax.set_ylim(ws.y_min, ws.y_max)
+    x_min, x_max, y_min, y_max = view(hunt, scenario)
+    ax.set_xlim(x_min, x_max)
+    ax.set_ylim(y_min, y_max)
     ax.set_aspect("equal")
     ax.set_xlabel("x (units)")
     ax.set_ylabel("y (units)")
@@ -101,7 +130,7 @@ def draw_trajectories(ax: Axes, hunt: Hunt, scenario: Scenario) -> None:
 
     Diff-drive robots start and end as arrows along their headings instead.
     """
-    draw_scene(ax, scenario)
+    draw_scene(ax, scenario, hunt)
     colours = _colours(hunt.names)
     for i, name in enumerate(hunt.names):
         path = hunt.positions[:, i]
@@ -169,7 +198,16 @@ def draw_distance_to_prey(ax: Axes, hunt: Hunt, scenario: Scenario) -> None:
 
 
 def draw_distance_to_obstacles(ax: Axes, hunt: Hunt, scenario: Scenario) -> None:
-    """Fig. 20: each robot's distance to the nearest obstacle surface, contact marked."""
+    """Fig. 20: each robot's distance to the nearest obstacle surface, contact marked.
+
+    A scene without obstacles says so in the panel.
+    """
+    if not scenario.obstacles:
+        ax.set_title("Distance to the nearest obstacle")
+        ax.text(0.5, 0.5, "no obstacles in the scene", ha="center", va="center",
+                transform=ax.transAxes, color="0.4")
+        ax.set_axis_off()
+        return
     _per_robot(ax, hunt, hunt.obstacle_distance(scenario), "Distance to the nearest obstacle",
                "distance to its surface (units)",
                (scenario.robot.radius, "robot radius (contact)", "tab:red"))
@@ -240,7 +278,7 @@ def summary_figure(hunt: Hunt, scenario: Scenario, path: Path, seed: int | None,
 def animate(hunt: Hunt, scenario: Scenario, path: Path, fps: int = 4) -> Path:
     """``hunt.gif``: robots coloured by role, their virtual targets (x), trails, the prey."""
     fig, ax = _figure()
-    draw_scene(ax, scenario)
+    draw_scene(ax, scenario, hunt)
     trails = [ax.plot([], [], color="0.7", linewidth=1)[0] for _ in hunt.names]
     headings = hunt.headings
     robots: PathCollection | Quiver = (
