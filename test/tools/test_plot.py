@@ -273,6 +273,19 @@ def test_the_scene_panels_show_the_workspace_or_zoom_to_a_hunt_that_is_a_speck_i
     speck = plot_input.Hunt.from_trace([line(0, (13.0, 4.0), (10.0, 0.0)),
                                         line(1, (10.0, 1.5), (10.0, 0.0))], field)
     assert plot.view(speck, field) == pytest.approx((7.5, 15.5, -2.0, 6.0))
+    # its virtual targets are in view, and so is an obstacle that reaches into their box:
+    # a target at (9, 1.5) makes the box (9, 0)-(13, 4); an obstacle at (16, 2) of radius
+    # 3.5 reaches 3.5 > 3 into it, so the box is (9, -1.5)-(19.5, 5.5), its span 10.5, the
+    # margin 0.15 x 10.5 = 1.575 < 2: a square of half side 5.25 + 2 around (14.25, 2)
+    trace = [line(0, (13.0, 4.0), (10.0, 0.0)), line(1, (10.0, 1.5), (10.0, 0.0))]
+    trace[1]["robots"]["a"]["virtual_target"] = [9.0, 1.5]
+    among = dataclasses.replace(field, obstacles=(Obstacle((16.0, 2.0), 3.5),
+                                                  Obstacle((40.0, 2.0), 3.5)))
+    assert plot.view(plot_input.Hunt.from_trace(trace, among), among) == pytest.approx(
+        (7.0, 21.5, -5.25, 9.25))
+    # at the field's edge the square stays inside it: around (98, 0), half side 1 + 2
+    edge = plot_input.Hunt.from_trace([line(0, (99.0, 0.0), (97.0, 0.0))], field)
+    assert plot.view(edge, field) == pytest.approx((94.0, 100.0, -3.0, 3.0))
 
 
 def test_a_scene_without_obstacles_says_so_in_its_obstacle_panel(paper):

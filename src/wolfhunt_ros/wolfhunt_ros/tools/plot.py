@@ -78,17 +78,19 @@ def _colours(names: Sequence[str]) -> dict[str, str]:
 def view(hunt: Hunt, scenario: Scenario) -> tuple[float, float, float, float]:
     """The part of the plane the scene panels show: ``(x_min, x_max, y_min, y_max)``.
 
-    The workspace, but where what the hunt covers (every path and the obstacles among
-    them, with a margin of :data:`VIEW_MARGIN` of its span and at least a capture radius)
-    spans less than half the workspace's side: then a square around it, within the
-    workspace (an open field's hunt is a speck in its field).
+    The workspace, but where what the hunt covers (every path, every virtual target, and
+    the obstacles that reach into their box, with a margin of :data:`VIEW_MARGIN` of its
+    span and at least a capture radius) spans less than half the workspace's side: then a
+    square around it, within the workspace (an open field's hunt is a speck in its field).
     """
     ws = scenario.workspace
-    points = np.concatenate([hunt.positions.reshape(-1, 2), hunt.targets.reshape(-1, 2)])
-    low, high = points.min(axis=0), points.max(axis=0)
+    points = np.concatenate([hunt.positions.reshape(-1, 2), hunt.targets.reshape(-1, 2),
+                             hunt.virtual_targets.reshape(-1, 2)])
+    box = points.min(axis=0), points.max(axis=0)
+    low, high = box
     for o in scenario.obstacles:
         centre = np.asarray(o.center)
-        if np.all(centre >= low) and np.all(centre <= high):
+        if np.linalg.norm(centre - np.clip(centre, *box)) < o.radius:  # reaches into it
             low, high = np.minimum(low, centre - o.radius), np.maximum(high, centre + o.radius)
     span = float(max(high - low))
     side = min(ws.x_max - ws.x_min, ws.y_max - ws.y_min)
@@ -96,8 +98,8 @@ def view(hunt: Hunt, scenario: Scenario) -> tuple[float, float, float, float]:
     if span >= 0.5 * side or 2.0 * half >= side:
         return (ws.x_min, ws.x_max, ws.y_min, ws.y_max)
     centre = 0.5 * (low + high)
-    x = min(max(centre[0], ws.x_min + half), ws.x_max - half)
-    y = min(max(centre[1], ws.y_min + half), ws.y_max - half)
+    x = min(max(float(centre[0]), ws.x_min + half), ws.x_max - half)
+    y = min(max(float(centre[1]), ws.y_min + half), ws.y_max - half)
     return (x - half, x + half, y - half, y + half)
 
 
