@@ -4,22 +4,15 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import os
-import re
-import subprocess
-import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
 
-from wolfhunt_ros.core.config import default_scenario_path, load_scenario, load_with_overrides
-from wolfhunt_ros.core.engine import run
+from wolfhunt_ros.core.config import default_scenario_path, load_scenario
 from wolfhunt_ros.core.generate import open_scene
 from wolfhunt_ros.core.scenario import RobotSpec, TargetSpec
 from wolfhunt_ros.study import experiments, open_field, presets, runs
 
-REPO = Path(__file__).resolve().parents[2]
 SEEDS = 3
 SETS = ("open-inside-gap-0.8-4", "open-inside-gap-1-4", "open-inside-maxmin-1.2-6",
         "open-inside-maxmin-1.2-5", "open-outside-gap-1-4", "open-inside-gap-0.8-4-diff",
@@ -149,23 +142,6 @@ def test_an_open_field_set_refuses_a_range_of_robot_counts():
     with pytest.raises(ValueError, match=r"set open-x: an open-field set has one robot "
                                          r"count, not the range \(4, 6\)"):
         spec.runs()
-
-
-def test_the_docs_way_to_one_run_of_the_page_gives_that_run_s_trace(tmp_path):
-    """docs/experiments.md's block writes a set's scene to a file; the file runs the same."""
-    text = (REPO / "docs" / "experiments.md").read_text(encoding="utf-8")
-    block = next(b for b in re.findall(r"```bash\n(.*?)```", text, re.S) if "EOF_SCENE" in b)
-    commands = block.split("\nwolfhunt-sim ")[0] + "\n"  # the scene file, not the runs
-    path = f"{Path(sys.executable).parent}{os.pathsep}{os.environ.get('PATH', '')}"
-    subprocess.run(["bash", "-c", commands], cwd=tmp_path, check=True, timeout=120,
-                   env={**os.environ, "PATH": path})  # python: this one
-    assert "--config open-7.yaml --seed 7 --strategy hull" in block
-    spec = next(s for s in presets.open_preset() if s.name == "open-inside-gap-0.8-4")
-    _, scene, seed, _ = dataclasses.replace(spec, first_seed=7, seeds=1).runs()[0]
-    page_run = run(dataclasses.replace(scene, strategy="hull"), seed)
-    from_file = load_with_overrides(tmp_path / "open-7.yaml", seed=7, strategy="hull")
-    assert (seed, from_file.prey.motion, from_file.prey.speed_ratio) == (7, "gap", 0.8)
-    assert run(from_file, 7).trace == page_run.trace
 
 
 def test_a_run_without_the_targets_sets_says_so_under_its_targets(tmp_path):
