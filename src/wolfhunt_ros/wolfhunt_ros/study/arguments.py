@@ -248,9 +248,6 @@ def make_folders(out: Path, doc: str | None) -> None:
     if doc is not None and (not doc or Path(doc).is_dir()):
         raise ConfigError("--doc", f"{doc!r} is not a file path", "a Markdown file's path")
     for option, folder in (*((("--doc", Path(doc).parent),) if doc else ()), ("--out", out)):
-        if folder.exists() and not folder.is_dir():
-            raise ConfigError(option, f"{folder} is a file, not a folder",
-                              "a folder that can be made and written")
         try:
             folder.mkdir(parents=True, exist_ok=True)
         except OSError as exc:
